@@ -1,0 +1,20 @@
+"""hydroarm: modelling and simulation of underwater robotic manipulators.
+
+Import stays light: numpy, pydantic and the model code only; sympy, matplotlib and numba load
+when the code that needs them runs.
+"""
+
+from hydroarm.errors import HydroarmError, ModelError
+from hydroarm.model import Model, load_model
+
+__version__ = "0.1.0"
+
+
+def export_urdf(model, path) -> None:
+    """Write ``model`` (a Model, built-in name or file) as URDF to ``path`` (atomically)."""
+    from hydroarm.model.urdf_export import export_urdf as _export
+
+    _export(load_model(model), path)
+
+
+__all__ = ["HydroarmError", "Model", "ModelError", "__version__", "export_urdf", "load_model"]
