@@ -126,11 +126,11 @@ def joint_transforms(js: JointSpec) -> tuple[str, dict, np.ndarray, np.ndarray]:
     if js.dh is not None:
         d, a, al, th = js.dh.d, js.dh.a, js.dh.alpha_rad(), js.dh.theta_rad()
         params = {"d": d, "a": a, "alpha": al, "theta": th}
+        # revolute: Rz(θ0+q) Tz(d) Tx(a) Rx(α); prismatic: Rz(θ) Tz(d0+q) Tx(a) Rx(α)
         if prismatic:
-            A = hrot_z(th) @ trans_z(d)
+            A, B = hrot_z(th) @ trans_z(d), trans_x(a) @ hrot_x(al)
         else:
-            A = hrot_z(th)
-        B = (trans_x(a) @ hrot_x(al)) if prismatic else (trans_z(d) @ trans_x(a) @ hrot_x(al))
+            A, B = hrot_z(th), trans_z(d) @ trans_x(a) @ hrot_x(al)
         return "dh", params, A, B
     if js.mdh is not None:
         d, a, al, th = js.mdh.d, js.mdh.a, js.mdh.alpha_rad(), js.mdh.theta_rad()

@@ -222,10 +222,10 @@ class Joint:
         return self.rotor_inertia * self.gear_ratio**2
 
     def __eq__(self, other) -> bool:
-        scalars = (
-            "name type convention lower upper velocity_limit effort_limit viscous coulomb "
-            "epsilon rotor_inertia gear_ratio"
-        ).split()
+        scalars = [
+            "name", "type", "convention", "lower", "upper", "velocity_limit", "effort_limit",
+            "viscous", "coulomb", "epsilon", "rotor_inertia", "gear_ratio",
+        ]
         return (
             isinstance(other, Joint)
             and all(getattr(self, k) == getattr(other, k) for k in scalars)

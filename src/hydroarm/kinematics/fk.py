@@ -1,0 +1,70 @@
+"""Forward kinematics: poses of every link frame, joint frame and the tool.
+
+Poses are in the arm's base frame: the frame in which the model's ``base`` transform places
+DH frame 0 (with the default identity base, DH frame 0 itself). One configuration q (n,) gives
+(n, 4, 4); a batch (N, n) gives (N, n, 4, 4).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hydroarm.model.model import PRISMATIC, Model
+from hydroarm.validation import as_configuration
+
+
+def _joint_motion(joint_type: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """J(q): (N, n, 4, 4) rotations about z (revolute) or translations along z (prismatic)."""
+    N, n = q.shape
+    Jq = np.zeros((N, n, 4, 4))
+    Jq[..., 3, 3] = 1.0
+    prism = joint_type == PRISMATIC
+    c, s = np.cos(q), np.sin(q)
+    c = np.where(prism, 1.0, c)
+    s = np.where(prism, 0.0, s)
+    Jq[..., 0, 0] = c
+    Jq[..., 0, 1] = -s
+    Jq[..., 1, 0] = s
+    Jq[..., 1, 1] = c
+    Jq[..., 2, 2] = 1.0
+    Jq[..., 2, 3] = np.where(prism, q, 0.0)
+    return Jq
+
+
+def _chain(model: Model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(joint frames, link frames), each (N, n, 4, 4), for a batch q (N, n)."""
+    P = model.packed
+    N, n = q.shape
+    Jq = _joint_motion(P.joint_type, q)
+    F = np.empty((N, n, 4, 4))
+    T = np.empty((N, n, 4, 4))
+    prev = np.broadcast_to(P.T_base, (N, 4, 4))
+    for i in range(n):
+        F[:, i] = prev @ P.A[i] @ Jq[:, i]
+        T[:, i] = F[:, i] @ P.B[i]
+        prev = T[:, i]
+    return F, T
+
+
+def link_poses(model: Model, q) -> np.ndarray:
+    """Pose of each link frame in the base frame: (n, 4, 4), or (N, n, 4, 4) for a batch."""
+    qb, single = as_configuration(model, q)
+    T = _chain(model, qb)[1]
+    return T[0] if single else T
+
+
+def joint_frames(model: Model, q) -> np.ndarray:
+    """Frame of each joint (its z-axis is the joint axis, its origin on the axis), base frame.
+
+    Joint i's frame is ``T_{i-1} · A_i · J(q_i)``: (n, 4, 4) or (N, n, 4, 4).
+    """
+    qb, single = as_configuration(model, q)
+    F = _chain(model, qb)[0]
+    return F[0] if single else F
+
+
+def fk(model: Model, q) -> np.ndarray:
+    """Tool pose in the base frame: (4, 4), or (N, 4, 4) for a batch (N, n)."""
+    qb, single = as_configuration(model, q)
+    T = _chain(model, qb)[1][:, -1] @ model.packed.T_tool
+    return T[0] if single else T
