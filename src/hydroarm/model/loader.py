@@ -52,9 +52,7 @@ def resolve_source(name_or_path: str | Path) -> Path:
     if path.exists():
         return path
     raise ModelError(
-        [
-            f"no such file, and not a built-in model (built-in: {', '.join(builtin_names())})"
-        ],
+        [f"no such file, and not a built-in model (built-in: {', '.join(builtin_names())})"],
         str(name_or_path),
     )
 

@@ -223,8 +223,18 @@ class Joint:
 
     def __eq__(self, other) -> bool:
         scalars = [
-            "name", "type", "convention", "lower", "upper", "velocity_limit", "effort_limit",
-            "viscous", "coulomb", "epsilon", "rotor_inertia", "gear_ratio",
+            "name",
+            "type",
+            "convention",
+            "lower",
+            "upper",
+            "velocity_limit",
+            "effort_limit",
+            "viscous",
+            "coulomb",
+            "epsilon",
+            "rotor_inertia",
+            "gear_ratio",
         ]
         return (
             isinstance(other, Joint)

@@ -16,8 +16,14 @@ def random_inertia(rng: np.random.Generator, mass: float, size: float) -> dict:
     moments = mass / 12.0 * np.array([b + c, a + c, a + b])
     Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
     I = Q @ np.diag(moments) @ Q.T
-    return {"ixx": I[0, 0], "iyy": I[1, 1], "izz": I[2, 2],
-            "ixy": I[0, 1], "ixz": I[0, 2], "iyz": I[1, 2]}
+    return {
+        "ixx": I[0, 0],
+        "iyy": I[1, 1],
+        "izz": I[2, 2],
+        "ixy": I[0, 1],
+        "ixz": I[0, 2],
+        "iyz": I[1, 2],
+    }
 
 
 def random_model_dict(
@@ -58,30 +64,47 @@ def random_model_dict(
             joint["limits"] = {"lower": -0.5, "upper": 0.5, "velocity": 1.0, "effort": 200.0}
         else:
             joint["limits"] = {"lower": -3.0, "upper": 3.0, "velocity": 3.0, "effort": 50.0}
-        joint["friction"] = {"viscous": float(rng.uniform(0, 0.1)),
-                             "coulomb": float(rng.uniform(0, 0.2))}
+        joint["friction"] = {
+            "viscous": float(rng.uniform(0, 0.1)),
+            "coulomb": float(rng.uniform(0, 0.2)),
+        }
         if armature:
-            joint["motor"] = {"rotor_inertia": float(rng.uniform(1e-6, 1e-4)),
-                              "gear_ratio": float(rng.uniform(10, 100))}
+            joint["motor"] = {
+                "rotor_inertia": float(rng.uniform(1e-6, 1e-4)),
+                "gear_ratio": float(rng.uniform(10, 100)),
+            }
         mass = float(rng.uniform(0.2, 3.0))
         start = rng.uniform(-0.3, 0.3, 3)
         end = start + rng.normal(size=3) * 0.2
-        links.append({
-            "name": f"link{i + 1}",
-            "mass": mass,
-            "com": rng.uniform(-0.2, 0.2, 3).tolist(),
-            "inertia": random_inertia(rng, mass, 0.3),
-            "hydro": {"segments": [{"start": start.tolist(), "end": end.tolist(),
-                                    "diameter": float(rng.uniform(0.02, 0.12))}]},
-            "joint": joint,
-        })
+        links.append(
+            {
+                "name": f"link{i + 1}",
+                "mass": mass,
+                "com": rng.uniform(-0.2, 0.2, 3).tolist(),
+                "inertia": random_inertia(rng, mass, 0.3),
+                "hydro": {
+                    "segments": [
+                        {
+                            "start": start.tolist(),
+                            "end": end.tolist(),
+                            "diameter": float(rng.uniform(0.02, 0.12)),
+                        }
+                    ]
+                },
+                "joint": joint,
+            }
+        )
     raw: dict = {
         "name": f"random{n}_{seed}",
         "links": links,
-        "base": {"xyz": rng.uniform(-0.2, 0.2, 3).tolist(),
-                 "rpy": rng.uniform(-np.pi, np.pi, 3).tolist()},
-        "tool": {"xyz": rng.uniform(-0.1, 0.1, 3).tolist(),
-                 "rpy": rng.uniform(-np.pi, np.pi, 3).tolist()},
+        "base": {
+            "xyz": rng.uniform(-0.2, 0.2, 3).tolist(),
+            "rpy": rng.uniform(-np.pi, np.pi, 3).tolist(),
+        },
+        "tool": {
+            "xyz": rng.uniform(-0.1, 0.1, 3).tolist(),
+            "rpy": rng.uniform(-np.pi, np.pi, 3).tolist(),
+        },
     }
     if payload:
         pm = float(rng.uniform(0.1, 2.0))
@@ -89,9 +112,11 @@ def random_model_dict(
             "mass": pm,
             "com": rng.uniform(-0.1, 0.1, 3).tolist(),
             "inertia": random_inertia(rng, pm, 0.15),
-            "hydro": {"segments": [{"start": [0.0, 0.0, 0.0], "end": [0.05, 0.0, 0.1],
-                                    "diameter": 0.08}],
-                      "buoyancy_volume": 5e-4, "buoyancy_center": [0.02, 0.0, 0.05]},
+            "hydro": {
+                "segments": [{"start": [0.0, 0.0, 0.0], "end": [0.05, 0.0, 0.1], "diameter": 0.08}],
+                "buoyancy_volume": 5e-4,
+                "buoyancy_center": [0.02, 0.0, 0.05],
+            },
         }
     return raw
 

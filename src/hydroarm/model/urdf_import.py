@@ -79,11 +79,17 @@ def _inertial(link: Element) -> tuple[float, np.ndarray, np.ndarray]:
     i_el = inert.find("inertia")
     I = np.zeros((3, 3))
     if i_el is not None:
-        g = {k: _float(i_el, k, what + " <inertia>", 0.0) for k in
-             ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
-        I = np.array([[g["ixx"], g["ixy"], g["ixz"]],
-                      [g["ixy"], g["iyy"], g["iyz"]],
-                      [g["ixz"], g["iyz"], g["izz"]]])
+        g = {
+            k: _float(i_el, k, what + " <inertia>", 0.0)
+            for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+        }
+        I = np.array(
+            [
+                [g["ixx"], g["ixy"], g["ixz"]],
+                [g["ixy"], g["iyy"], g["iyz"]],
+                [g["ixz"], g["iyz"], g["izz"]],
+            ]
+        )
     R = T[:3, :3]
     return mass, T[:3, 3].copy(), R @ I @ R.T
 
@@ -99,8 +105,9 @@ def _collision_segments(link: Element) -> list[dict]:
         r = _float(cyl, "radius", what)
         L = _float(cyl, "length", what)
         half = T[:3, :3] @ np.array([0.0, 0.0, 0.5 * L])
-        segs.append({"start": list(T[:3, 3] - half), "end": list(T[:3, 3] + half),
-                     "diameter": 2.0 * r})
+        segs.append(
+            {"start": list(T[:3, 3] - half), "end": list(T[:3, 3] + half), "diameter": 2.0 * r}
+        )
     return segs
 
 
@@ -145,8 +152,12 @@ def _ext_segments(el: Element, what: str) -> list[dict]:
 def _merge(acc: dict, body: dict, T: np.ndarray) -> None:
     """Merge ``body`` (dict with mass, com, I, segments) given in a frame at ``T`` into acc."""
     R, p = T[:3, :3], T[:3, 3]
-    m, c, I = combine_inertias([(acc["mass"], acc["com"], acc["I"]),
-                                (body["mass"], R @ body["com"] + p, R @ body["I"] @ R.T)])
+    m, c, I = combine_inertias(
+        [
+            (acc["mass"], acc["com"], acc["I"]),
+            (body["mass"], R @ body["com"] + p, R @ body["I"] @ R.T),
+        ]
+    )
     acc["mass"], acc["com"], acc["I"] = m, c, I
     for s in body["segments"]:
         s = dict(s)
@@ -247,7 +258,10 @@ def _build(root: Element, source: str) -> Model:
         else:
             segs, bv, bc = _collision_segments(lk), None, None
         return {
-            "mass": m, "com": c, "I": I, "segments": segs,
+            "mass": m,
+            "com": c,
+            "I": I,
+            "segments": segs,
             "buoyancy_volume": None if bv is None else _float(e, "buoyancy_volume", "<hydroarm>"),
             "buoyancy_center": None if bc is None else list(_floats(bc, 3, "buoyancy_center")),
         }
@@ -262,8 +276,9 @@ def _build(root: Element, source: str) -> Model:
     n_seg = 0
     while True:
         kids = children[current]
-        moving_kids = [j for j in kids if j.get("type") in MOVING or
-                       moving_below(j.find("child").get("link"))]
+        moving_kids = [
+            j for j in kids if j.get("type") in MOVING or moving_below(j.find("child").get("link"))
+        ]
         if len(moving_kids) > 1:
             raise _URDFError(
                 f"link {current!r} has {len(moving_kids)} branches with moving joints; "
@@ -273,8 +288,9 @@ def _build(root: Element, source: str) -> Model:
         for j in kids:
             if j in moving_kids:
                 continue
-            _absorb_fixed(j, T_pending, acc, links, children, body_of,
-                          tool_name, payload_name, state := {})
+            _absorb_fixed(
+                j, T_pending, acc, links, children, body_of, tool_name, payload_name, state := {}
+            )
             if state.get("tool") is not None:
                 tool_T = state["tool"]
             if state.get("payload") is not None:
@@ -292,10 +308,16 @@ def _build(root: Element, source: str) -> Model:
             continue
         spec_links.append(_joint_spec(j, T_j, ext_joints))
         body = body_of(child)
-        acc = {"name": child, "mass": body["mass"], "com": body["com"], "I": body["I"],
-               "segments": list(body["segments"]), "fixed_buoyancy": [],
-               "buoyancy_volume": body["buoyancy_volume"],
-               "buoyancy_center": body["buoyancy_center"]}
+        acc = {
+            "name": child,
+            "mass": body["mass"],
+            "com": body["com"],
+            "I": body["I"],
+            "segments": list(body["segments"]),
+            "fixed_buoyancy": [],
+            "buoyancy_volume": body["buoyancy_volume"],
+            "buoyancy_center": body["buoyancy_center"],
+        }
         spec_links[-1]["_acc"] = acc
         T_pending = np.eye(4)
         current = child
@@ -311,14 +333,16 @@ def _build(root: Element, source: str) -> Model:
         hydro: dict = {"segments": a["segments"]}
         if a["buoyancy_volume"] is not None or a["fixed_buoyancy"]:
             hydro.update(_buoyancy_override(a))
-        out_links.append({
-            "name": a["name"],
-            "mass": a["mass"],
-            "com": list(a["com"]),
-            "inertia": _inertia_dict(a["I"]),
-            "hydro": hydro,
-            "joint": sl,
-        })
+        out_links.append(
+            {
+                "name": a["name"],
+                "mass": a["mass"],
+                "com": list(a["com"]),
+                "inertia": _inertia_dict(a["I"]),
+                "hydro": hydro,
+                "joint": sl,
+            }
+        )
     raw: dict = {
         "name": root.get("name") or Path(source).stem,
         "links": out_links,
@@ -341,7 +365,9 @@ def _absorb_fixed(j, T_pending, acc, links, children, body_of, tool_name, payloa
         T = T_parent @ _origin(jj, f"joint {jj.get('name')!r}")
         body = body_of(child)
         is_tool = child == tool_name or (
-            tool_name is None and child in TOOL_NAMES and body["mass"] == 0.0
+            tool_name is None
+            and child in TOOL_NAMES
+            and body["mass"] == 0.0
             and not children[child]
         )
         if is_tool and acc is not None:
@@ -360,8 +386,11 @@ def _absorb_fixed(j, T_pending, acc, links, children, body_of, tool_name, payloa
                 if body["buoyancy_center"] is not None:
                     hydro["buoyancy_center"] = list(R @ np.asarray(body["buoyancy_center"]) + p)
             state["payload"] = {
-                "name": child, "mass": body["mass"], "com": list(R @ body["com"] + p),
-                "inertia": _inertia_dict(R @ body["I"] @ R.T), "hydro": hydro,
+                "name": child,
+                "mass": body["mass"],
+                "com": list(R @ body["com"] + p),
+                "inertia": _inertia_dict(R @ body["I"] @ R.T),
+                "hydro": hydro,
             }
         elif acc is not None:
             _merge(acc, body, T)
@@ -390,16 +419,26 @@ def _buoyancy_override(a: dict) -> dict:
 
 def _inertia_dict(I: np.ndarray) -> dict:
     I = 0.5 * (I + I.T)
-    return {"ixx": I[0, 0], "iyy": I[1, 1], "izz": I[2, 2],
-            "ixy": I[0, 1], "ixz": I[0, 2], "iyz": I[1, 2]}
+    return {
+        "ixx": I[0, 0],
+        "iyy": I[1, 1],
+        "izz": I[2, 2],
+        "ixy": I[0, 1],
+        "ixz": I[0, 2],
+        "iyz": I[1, 2],
+    }
 
 
 def _joint_spec(j: Element, T: np.ndarray, ext_joints: dict) -> dict:
     name = j.get("name")
     what = f"joint {name!r}"
     jtype = j.get("type")
-    axis = _floats(j.find("axis").get("xyz") if j.find("axis") is not None else None, 3,
-                   what + " <axis xyz>", (1.0, 0.0, 0.0))
+    axis = _floats(
+        j.find("axis").get("xyz") if j.find("axis") is not None else None,
+        3,
+        what + " <axis xyz>",
+        (1.0, 0.0, 0.0),
+    )
     spec: dict = {
         "name": name,
         "type": "prismatic" if jtype == "prismatic" else "revolute",

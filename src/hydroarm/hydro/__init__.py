@@ -1,0 +1,1 @@
+"""Hydrodynamics: fluid environment, added mass, buoyancy, drag (data tables in data/)."""
