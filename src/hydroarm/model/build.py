@@ -47,7 +47,7 @@ def format_validation_error(err: ValidationError, raw: dict | None) -> list[str]
             msg = "missing required key"
         if "input" in e and e["type"] not in ("missing", "extra_forbidden"):
             inp = e["input"]
-            if not isinstance(inp, dict | list) or len(str(inp)) < 60:
+            if not isinstance(inp, dict) and len(str(inp)) < 60:
                 msg += f" (got {inp!r})"
         lines.append(f"{loc}: {msg}" if loc else msg)
     return lines
@@ -213,10 +213,8 @@ def _segment(s: SegmentSpec, base_dir: Path | None) -> Segment:
     )
 
 
-def drag_model(d: DragSpec | str, base_dir: Path | None = None) -> DragModel:
+def drag_model(d: DragSpec, base_dir: Path | None = None) -> DragModel:
     """The DragModel of a drag spec; tables from files are read (bounded) here."""
-    if isinstance(d, str):
-        d = DragSpec(model=d)  # type: ignore[arg-type]
     if d.model in ("white", "cheng"):
         return DragModel(kind=d.model)
     if d.model == "constant":
@@ -243,8 +241,13 @@ def read_cd_table(path: Path) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"cannot read drag table {str(path)!r}: {e.strerror}") from None
     if size > MAX_TABLE_FILE_BYTES:
         raise ValueError(f"drag table {str(path)!r} is larger than {MAX_TABLE_FILE_BYTES} bytes")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        why = getattr(e, "strerror", None) or "not UTF-8 text"
+        raise ValueError(f"cannot read drag table {str(path)!r}: {why}") from None
     re, cd = [], []
-    for lineno, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+    for lineno, line in enumerate(text.splitlines(), 1):
         line = line.split("#", 1)[0].strip()
         if not line:
             continue

@@ -57,8 +57,10 @@ def resolve_source(name_or_path: str | Path) -> Path:
     )
 
 
-def load_model(name_or_path: str | Path) -> Model:
+def load_model(name_or_path: str | Path | Model) -> Model:
     """A Model from a built-in name (``"seed"``), a ``.toml`` file or a ``.urdf`` file.
+
+    A Model passed in is returned as it is.
 
     Raises ModelError with one line per problem, each naming the file, link and key.
     """

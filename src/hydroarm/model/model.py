@@ -14,6 +14,7 @@ distal joint of link i).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Literal
@@ -335,7 +336,7 @@ class Model:
     @property
     def total_mass(self) -> float:
         """Mass of the moving links and payload (kg)."""
-        return float(sum(b.mass for b in self.bodies))
+        return math.fsum(b.mass for b in self.bodies)
 
     def link_index(self, link: int | str) -> int:
         """Index (0-based) of a link given by index or name; raises KeyError if unknown."""

@@ -259,11 +259,17 @@ class SegmentSpec(_Strict):
     diameter: Positive
     ca: NonNegative = 1.0
     ca_axial: NonNegative = 0.0
-    drag: DragSpec | Literal["white", "cheng", "dnv"] = "white"
+    drag: DragSpec = DragSpec()
     method: Literal["strip", "lumped"] = "strip"
     points: Annotated[int, Field(ge=1, le=MAX_QUADRATURE_POINTS)] | None = None
     finite_length: bool = False
     skin_friction: NonNegative = 0.0
+
+    @field_validator("drag", mode="before")
+    @classmethod
+    def _drag_name(cls, v):
+        """``drag = "cheng"`` is short for ``drag = { model = "cheng" }``."""
+        return {"model": v} if isinstance(v, str) else v
 
     @model_validator(mode="after")
     def _length(self) -> SegmentSpec:
