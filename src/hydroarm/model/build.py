@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 from pydantic import ValidationError
@@ -164,7 +165,7 @@ def _joint(js: JointSpec, i: int) -> Joint:
         name=js.name or f"joint{i + 1}",
         type=js.type,
         convention=conv,
-        params=params,
+        params=MappingProxyType(params),
         A=_frozen(A),
         B=_frozen(B),
         lower=-np.inf if lo is None else float(lo),

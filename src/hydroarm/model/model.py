@@ -15,9 +15,10 @@ distal joint of link i).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -204,7 +205,7 @@ class Joint:
     name: str
     type: JointType
     convention: str
-    params: dict
+    params: Mapping[str, Any]
     A: np.ndarray
     B: np.ndarray
     lower: float = -np.inf

@@ -7,10 +7,19 @@ angle is an error. Unknown keys are errors, so a typo never passes silently.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StrictBool,
+    StrictInt,
+    field_validator,
+    model_validator,
+)
 
 #: Bounds on what one file may make the program allocate.
 MAX_JOINTS = 1000
@@ -18,9 +27,18 @@ MAX_SEGMENTS = 1000
 MAX_QUADRATURE_POINTS = 200
 MAX_TABLE_ROWS = 10_000
 
-Vec3 = tuple[float, float, float]
-Positive = Annotated[float, Field(gt=0.0)]
-NonNegative = Annotated[float, Field(ge=0.0)]
+
+def _real(v: Any) -> float:
+    """A TOML number (integer or float); booleans and strings are not numbers."""
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise ValueError(f"expected a number, got {type(v).__name__} {v!r}")
+    return float(v)
+
+
+Real = Annotated[float, BeforeValidator(_real)]
+Vec3 = tuple[Real, Real, Real]
+Positive = Annotated[Real, Field(gt=0.0)]
+NonNegative = Annotated[Real, Field(ge=0.0)]
 
 
 class _Strict(BaseModel):
@@ -66,12 +84,12 @@ class DH(_Strict):
     ``d`` is the constant offset added to q.
     """
 
-    d: float = 0.0
-    a: float = 0.0
-    alpha: float | None = None
-    alpha_deg: float | None = None
-    theta: float | None = None
-    theta_deg: float | None = None
+    d: Real = 0.0
+    a: Real = 0.0
+    alpha: Real | None = None
+    alpha_deg: Real | None = None
+    theta: Real | None = None
+    theta_deg: Real | None = None
 
     @model_validator(mode="after")
     def _angles(self) -> DH:
@@ -89,10 +107,10 @@ class DH(_Strict):
 class Limits(_Strict):
     """Joint limits: position (rad or m), speed (rad/s or m/s), effort (N·m or N)."""
 
-    lower: float | None = None
-    upper: float | None = None
-    lower_deg: float | None = None
-    upper_deg: float | None = None
+    lower: Real | None = None
+    upper: Real | None = None
+    lower_deg: Real | None = None
+    upper_deg: Real | None = None
     velocity: Positive | None = None
     effort: Positive | None = None
 
@@ -156,12 +174,12 @@ class JointSpec(_Strict):
 class InertiaSpec(_Strict):
     """Inertia tensor about the centre of mass, link-frame axes, products Ixy = -∫xy dm."""
 
-    ixx: float
-    iyy: float
-    izz: float
-    ixy: float = 0.0
-    ixz: float = 0.0
-    iyz: float = 0.0
+    ixx: Real
+    iyy: Real
+    izz: Real
+    ixy: Real = 0.0
+    ixz: Real = 0.0
+    iyz: Real = 0.0
 
     def matrix(self) -> np.ndarray:
         return np.array(
@@ -208,15 +226,23 @@ class DragSpec(_Strict):
     """Drag-coefficient model: White 1991, Cheng 2013, constant, a table, or the DNV table."""
 
     model: Literal["white", "cheng", "constant", "table", "dnv"] = "white"
-    cd: float | list[float] | None = None
-    reynolds: list[float] | None = None
+    cd: Any = None  # a number (constant) or a list (table): checked below, one message each
+    reynolds: Any = None
     file: str | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> DragSpec:
         if self.model == "constant":
-            if not isinstance(self.cd, float | int) or self.cd < 0:
-                raise ValueError("a constant drag model needs 'cd', a number >= 0")
+            cd = self.cd
+            if (
+                isinstance(cd, bool)
+                or not isinstance(cd, int | float)
+                or not np.isfinite(cd)
+                or cd < 0
+            ):
+                raise ValueError(
+                    f"a constant drag model needs 'cd', a finite number >= 0 (got {cd!r})"
+                )
             if self.reynolds is not None or self.file is not None:
                 raise ValueError("a constant drag model takes only 'cd'")
         elif self.model == "table":
@@ -234,6 +260,8 @@ def check_cd_table(reynolds, cd) -> None:
     """Raise ValueError unless (reynolds, cd) is a usable drag table."""
     if not isinstance(reynolds, list) or not isinstance(cd, list):
         raise ValueError("a drag table needs 'reynolds' and 'cd' lists of the same length")
+    if any(isinstance(x, bool) or not isinstance(x, int | float) for x in reynolds + cd):
+        raise ValueError("a drag table's 'reynolds' and 'cd' must hold numbers")
     if len(reynolds) != len(cd) or len(reynolds) < 2:
         raise ValueError(
             f"a drag table needs at least 2 rows and equal lengths (reynolds {len(reynolds)}, "
@@ -261,8 +289,8 @@ class SegmentSpec(_Strict):
     ca_axial: NonNegative = 0.0
     drag: DragSpec = DragSpec()
     method: Literal["strip", "lumped"] = "strip"
-    points: Annotated[int, Field(ge=1, le=MAX_QUADRATURE_POINTS)] | None = None
-    finite_length: bool = False
+    points: Annotated[StrictInt, Field(ge=1, le=MAX_QUADRATURE_POINTS)] | None = None
+    finite_length: StrictBool = False
     skin_friction: NonNegative = 0.0
 
     @field_validator("drag", mode="before")
@@ -336,7 +364,15 @@ class ModelSpec(_Strict):
         jdup = sorted({n for n in jnames if jnames.count(n) > 1})
         if jdup:
             raise ValueError(f"joint names must be unique; repeated: {', '.join(jdup)}")
-        n_seg = sum(len(lk.hydro.segments) for lk in links)
-        if n_seg > MAX_SEGMENTS:
-            raise ValueError(f"at most {MAX_SEGMENTS} segments in a model, got {n_seg}")
         return links
+
+    @model_validator(mode="after")
+    def _segment_count(self) -> ModelSpec:
+        n_seg = sum(len(lk.hydro.segments) for lk in self.links)
+        if self.payload is not None:
+            n_seg += len(self.payload.hydro.segments)
+        if n_seg > MAX_SEGMENTS:
+            raise ValueError(
+                f"at most {MAX_SEGMENTS} segments in a model (payload included), got {n_seg}"
+            )
+        return self
