@@ -6,6 +6,7 @@ import numpy as np
 
 from hydroarm.model.build import build_model
 from hydroarm.model.model import Model
+from hydroarm.model.schema import inertia_dict
 
 
 def random_inertia(rng: np.random.Generator, mass: float, size: float) -> dict:
@@ -15,15 +16,7 @@ def random_inertia(rng: np.random.Generator, mass: float, size: float) -> dict:
     a, b, c = dims**2
     moments = mass / 12.0 * np.array([b + c, a + c, a + b])
     Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-    I = Q @ np.diag(moments) @ Q.T
-    return {
-        "ixx": I[0, 0],
-        "iyy": I[1, 1],
-        "izz": I[2, 2],
-        "ixy": I[0, 1],
-        "ixz": I[0, 2],
-        "iyz": I[1, 2],
-    }
+    return inertia_dict(Q @ np.diag(moments) @ Q.T)
 
 
 def random_model_dict(

@@ -198,6 +198,19 @@ class InertiaSpec(_Strict):
         return self
 
 
+def inertia_dict(I: np.ndarray) -> dict[str, float]:
+    """The ``inertia`` table of a model file from a 3×3 tensor (symmetrised)."""
+    I = 0.5 * (np.asarray(I, dtype=float) + np.asarray(I, dtype=float).T)
+    return {
+        "ixx": float(I[0, 0]),
+        "iyy": float(I[1, 1]),
+        "izz": float(I[2, 2]),
+        "ixy": float(I[0, 1]),
+        "ixz": float(I[0, 2]),
+        "iyz": float(I[1, 2]),
+    }
+
+
 def inertia_problem(I: np.ndarray) -> str | None:
     """Why the 3×3 inertia tensor about a CoM is not physical, or None.
 

@@ -26,7 +26,7 @@ from hydroarm.errors import ModelError
 from hydroarm.model.build import build_model, parse_spec
 from hydroarm.model.loader import read_text_bounded
 from hydroarm.model.model import Model
-from hydroarm.model.schema import MAX_JOINTS, MAX_SEGMENTS
+from hydroarm.model.schema import MAX_JOINTS, MAX_SEGMENTS, inertia_dict
 from hydroarm.model.urdf_export import UNLIMITED
 from hydroarm.spatial import combine_inertias, matrix_to_rpy, transform_xyz_rpy
 
@@ -338,7 +338,7 @@ def _build(root: Element, source: str) -> Model:
                 "name": a["name"],
                 "mass": a["mass"],
                 "com": list(a["com"]),
-                "inertia": _inertia_dict(a["I"]),
+                "inertia": inertia_dict(a["I"]),
                 "hydro": hydro,
                 "joint": sl,
             }
@@ -389,7 +389,7 @@ def _absorb_fixed(j, T_pending, acc, links, children, body_of, tool_name, payloa
                 "name": child,
                 "mass": body["mass"],
                 "com": list(R @ body["com"] + p),
-                "inertia": _inertia_dict(R @ body["I"] @ R.T),
+                "inertia": inertia_dict(R @ body["I"] @ R.T),
                 "hydro": hydro,
             }
         elif acc is not None:
@@ -415,18 +415,6 @@ def _buoyancy_override(a: dict) -> dict:
     if vol > 0:
         out["buoyancy_center"] = list(moment / vol)
     return out
-
-
-def _inertia_dict(I: np.ndarray) -> dict:
-    I = 0.5 * (I + I.T)
-    return {
-        "ixx": I[0, 0],
-        "iyy": I[1, 1],
-        "izz": I[2, 2],
-        "ixy": I[0, 1],
-        "ixz": I[0, 2],
-        "iyz": I[1, 2],
-    }
 
 
 def _joint_spec(j: Element, T: np.ndarray, ext_joints: dict) -> dict:
