@@ -1,0 +1,32 @@
+"""The ``hydroarm`` command line (click).
+
+Layout: :mod:`hydroarm.cli.core` holds the root group :data:`cli`, the one-line error
+handling and the shared helpers; each other module adds one command or command group.
+Import stays light: rich (tables) loads only when a command renders them.
+"""
+
+from __future__ import annotations
+
+from typing import NoReturn
+
+from hydroarm.cli import model_cmd  # noqa: F401  (registers `hydroarm model`)
+from hydroarm.cli.core import PROG, HydroarmGroup, cli, emit_json, error_message, json_option
+from hydroarm.cli.model_cmd import model_summary
+
+__all__ = [
+    "PROG",
+    "HydroarmGroup",
+    "cli",
+    "emit_json",
+    "error_message",
+    "json_option",
+    "main",
+    "model_summary",
+]
+
+
+def main(argv: list[str] | None = None) -> NoReturn:
+    """Entry point of the ``hydroarm`` script and ``python -m hydroarm``: runs the command
+    line on ``argv`` (default: sys.argv[1:]) and exits with its status."""
+    cli.main(args=argv, prog_name=PROG)
+    raise AssertionError("unreachable: click's standalone main exits")  # pragma: no cover

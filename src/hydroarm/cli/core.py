@@ -1,0 +1,159 @@
+"""The root command group, error handling and helpers shared by every command.
+
+A new command is a function decorated with ``@cli.command()`` and ``@json_option`` in a module
+of this package, imported in ``hydroarm/cli/__init__.py``. It loads models with :func:`load`,
+prints JSON with :func:`emit_json` and raises HydroarmError (or a click exception) for bad
+input; :class:`HydroarmGroup` turns every such error into one line on stderr,
+``hydroarm: error: <message>``, exit status 2 for usage errors and 1 for bad input.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from typing import Any
+
+import click
+import numpy as np
+
+from hydroarm import __version__
+from hydroarm.errors import HydroarmError, ModelError
+from hydroarm.model.model import Model
+
+PROG = "hydroarm"
+#: Exit statuses.
+EXIT_OK, EXIT_BAD_INPUT, EXIT_USAGE = 0, 1, 2
+
+# --------------------------------------------------------------------------------------------
+# Error handling
+
+
+def one_line(text: str) -> str:
+    return "; ".join(line.strip() for line in str(text).splitlines() if line.strip())
+
+
+def error_message(exc: BaseException) -> str:
+    """The one-line message ``hydroarm: error: ...`` shows for an expected error."""
+    if isinstance(exc, ModelError):
+        prefix = f"{exc.source}: " if exc.source else ""
+        if not exc.problems:
+            return prefix + "invalid model"
+        msg = prefix + one_line(exc.problems[0])
+        if len(exc.problems) > 1:
+            where = exc.source or "FILE"
+            msg += f" (+{len(exc.problems) - 1} more; run '{PROG} model check {where}')"
+        return msg
+    if isinstance(exc, click.exceptions.UsageError):
+        msg = one_line(exc.format_message())
+        if exc.ctx is not None:
+            msg += f" (try '{exc.ctx.command_path} --help')"
+        return msg
+    if isinstance(exc, click.ClickException):
+        return one_line(exc.format_message())
+    if isinstance(exc, click.exceptions.Abort):
+        return "aborted"
+    if isinstance(exc, OSError):
+        what = exc.strerror or str(exc) or type(exc).__name__
+        name = exc.filename
+        return one_line(f"{name}: {what}" if name is not None else what)
+    return one_line(str(exc)) or type(exc).__name__
+
+
+def _fail(exc: BaseException, code: int) -> int:
+    click.echo(f"{PROG}: error: {error_message(exc)}", err=True)
+    return code
+
+
+_NoArgsIsHelpError = getattr(click.exceptions, "NoArgsIsHelpError", None)
+
+
+class HydroarmGroup(click.Group):
+    """The root group: runs click in non-standalone mode and reports errors in one line."""
+
+    def main(  # type: ignore[override]
+        self,
+        args=None,
+        prog_name: str | None = None,
+        complete_var: str | None = None,
+        standalone_mode: bool = True,
+        **extra: Any,
+    ) -> int:
+        code = self._guarded_main(args, prog_name, complete_var, **extra)
+        if standalone_mode:
+            sys.exit(code)
+        return code
+
+    def _guarded_main(self, args, prog_name, complete_var, **extra) -> int:
+        try:
+            rv = super().main(args, prog_name or PROG, complete_var, standalone_mode=False, **extra)
+        except click.exceptions.UsageError as e:
+            if _NoArgsIsHelpError is not None and isinstance(e, _NoArgsIsHelpError):
+                e.show()  # a group without its subcommand: the help text, as click does
+                return EXIT_USAGE
+            return _fail(e, EXIT_USAGE)
+        except click.ClickException as e:
+            return _fail(e, e.exit_code or EXIT_BAD_INPUT)
+        except click.exceptions.Abort as e:
+            return _fail(e, EXIT_BAD_INPUT)
+        except HydroarmError as e:
+            return _fail(e, EXIT_BAD_INPUT)
+        except OSError as e:
+            return _fail(e, EXIT_BAD_INPUT)
+        # click returns ctx.exit(n)'s n, or the command's return value: commands return None
+        return rv if isinstance(rv, int) and not isinstance(rv, bool) else EXIT_OK
+
+
+# --------------------------------------------------------------------------------------------
+# Helpers for commands
+
+json_option = click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help="Print one JSON document to stdout (SI units, radians) instead of tables.",
+)
+
+
+def emit_json(obj: Any) -> None:
+    """Print ``obj`` as one JSON document on stdout (numpy values and ±inf converted)."""
+    click.echo(json.dumps(jsonable(obj), indent=2, allow_nan=False, ensure_ascii=False))
+
+
+def jsonable(obj: Any) -> Any:
+    """``obj`` with numpy arrays/scalars made plain and non-finite floats made None."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return jsonable(obj.tolist())
+    if isinstance(obj, bool | np.bool_):
+        return bool(obj)
+    if isinstance(obj, int | np.integer):
+        return int(obj)
+    if isinstance(obj, float | np.floating):
+        return float(obj) if math.isfinite(obj) else None
+    return obj
+
+
+def load(model: str) -> Model:
+    """The model behind a MODEL argument (built-in name, .toml or .urdf path)."""
+    from hydroarm import load_model
+
+    return load_model(model)
+
+
+# --------------------------------------------------------------------------------------------
+# Model summary (the data ``model show`` prints, as tables or JSON)
+
+
+@click.group(PROG, cls=HydroarmGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(
+    __version__, "-V", "--version", prog_name=PROG, message="%(prog)s %(version)s"
+)
+def cli() -> None:
+    """hydroarm: models, kinematics and dynamics of underwater robot arms.
+
+    MODEL arguments are a built-in name (seed) or a .toml or .urdf file.
+    """
