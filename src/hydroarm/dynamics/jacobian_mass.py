@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydroarm.kinematics.fk import _chain
+from hydroarm.kinematics.fk import _chain, com_positions
 from hydroarm.kinematics.jacobian import point_jacobians
 from hydroarm.model.model import Model
 from hydroarm.validation import as_configuration
@@ -35,11 +35,6 @@ def mass_matrix_jacobian(model: Model, q) -> np.ndarray:
 
 def center_of_mass(model: Model, q) -> np.ndarray:
     """Centre of mass of the moving links and payload in the base frame: (3,) or (N, 3)."""
-    qb, single = as_configuration(model, q)
-    P = model.packed
-    _, T = _chain(model, qb)
-    num = np.zeros((qb.shape[0], 3))
-    for i in range(model.dof):
-        num += P.mass[i] * (T[:, i, :3, :3] @ P.com[i] + T[:, i, :3, 3])
-    out = num / P.mass.sum()
-    return out[0] if single else out
+    c = com_positions(model, q)
+    m = model.packed.mass
+    return np.tensordot(m, c, axes=([0], [-2])) / m.sum()

@@ -1,5 +1,6 @@
-"""Kinematics: link poses, joint frames, Jacobians."""
+"""Kinematics: link poses, joint frames, centres of mass, Jacobians (base frame)."""
 
-from hydroarm.kinematics.fk import fk, joint_frames, link_poses
+from hydroarm.kinematics.fk import com_positions, fk, joint_frames, link_poses
+from hydroarm.kinematics.jacobian import jacobian, jacobian_dot_qd
 
-__all__ = ["fk", "joint_frames", "link_poses"]
+__all__ = ["com_positions", "fk", "jacobian", "jacobian_dot_qd", "joint_frames", "link_poses"]

@@ -1,4 +1,4 @@
-"""Forward kinematics: poses of every link frame, joint frame and the tool.
+"""Forward kinematics: poses of every link frame, joint frame, centre of mass and the tool.
 
 Poses are in the arm's base frame: the frame in which the model's ``base`` transform places
 DH frame 0 (with the default identity base, DH frame 0 itself). One configuration q (n,) gives
@@ -61,6 +61,17 @@ def joint_frames(model: Model, q) -> np.ndarray:
     qb, single = as_configuration(model, q)
     F = _chain(model, qb)[0]
     return F[0] if single else F
+
+
+def com_positions(model: Model, q) -> np.ndarray:
+    """Centre of mass of each link (payload merged into the last), base frame (m).
+
+    (n, 3), or (N, n, 3) for a batch.
+    """
+    qb, single = as_configuration(model, q)
+    T = _chain(model, qb)[1]
+    c = np.einsum("knij,nj->kni", T[..., :3, :3], model.packed.com) + T[..., :3, 3]
+    return c[0] if single else c
 
 
 def fk(model: Model, q) -> np.ndarray:

@@ -45,3 +45,46 @@ def jacobian(model: Model, q, link: int | str = -1, point=(0.0, 0.0, 0.0)) -> np
     pw = T[:, i, :3, :3] @ p + T[:, i, :3, 3]
     Jac = point_jacobians(model, qb, i, pw)
     return Jac[0] if single else Jac
+
+
+def jacobian_dot_qd(model: Model, q, qd, link: int | str = -1, point=(0.0, 0.0, 0.0)):
+    """J̇(q, q̇)·q̇ (6,), rows [α; a]: the angular and classical linear acceleration of a point
+    fixed on a link when q̈ = 0, base frame. So ``a_point = J q̈ + J̇ q̇``.
+
+    Computed exactly by the spatial recursion A_k = A_{k-1} + (V_{k-1} ×) S_k q̇_k (world
+    coordinates; S_k is fixed in link k-1). Batches (N, n) give (N, 6).
+    """
+    qb, single = as_configuration(model, q)
+    qdb, single_d = as_configuration(model, qd, "qd")
+    if single != single_d or qb.shape != qdb.shape:
+        raise InputError(f"q {np.shape(q)} and qd {np.shape(qd)} must have the same shape")
+    try:
+        i = model.link_index(link)
+    except KeyError as e:
+        raise InputError(str(e.args[0])) from None
+    p = np.asarray(point, dtype=float)
+    if p.shape != (3,) or not np.all(np.isfinite(p)):
+        raise InputError(f"point must be 3 finite numbers (m, link frame), got {point!r}")
+    F, T = _chain(model, qb)
+    N = qb.shape[0]
+    w = np.zeros((N, 3))  # spatial velocity V = [w; v0] (v0: velocity of the world origin)
+    v0 = np.zeros((N, 3))
+    alpha = np.zeros((N, 3))  # spatial acceleration A = [alpha; a0]
+    a0 = np.zeros((N, 3))
+    for k in range(i + 1):
+        z = F[:, k, :3, 2]
+        if model.packed.joint_type[k] == PRISMATIC:
+            s_w, s_v = np.zeros_like(z), z
+        else:
+            s_w, s_v = z, np.cross(F[:, k, :3, 3], z)
+        qdk = qdb[:, k : k + 1]
+        # crm(V) S = [w × s_w; w × s_v + v0 × s_w]
+        alpha += np.cross(w, s_w) * qdk
+        a0 += (np.cross(w, s_v) + np.cross(v0, s_w)) * qdk
+        w = w + s_w * qdk
+        v0 = v0 + s_v * qdk
+    pw = np.einsum("kij,j->ki", T[:, i, :3, :3], p) + T[:, i, :3, 3]
+    pdot = v0 + np.cross(w, pw)
+    acc = a0 + np.cross(alpha, pw) + np.cross(w, pdot)
+    out = np.concatenate([alpha, acc], axis=1)
+    return out[0] if single else out
