@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import sys
 from typing import Any
 
@@ -144,8 +145,43 @@ def load(model: str) -> Model:
     return load_model(model)
 
 
-# --------------------------------------------------------------------------------------------
-# Model summary (the data ``model show`` prints, as tables or JSON)
+_NUMBER = r"(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
+_TOKEN = re.compile(
+    rf"^(?P<sign>[+-]?)(?:(?P<num>{_NUMBER})(?P<mul>\*?pi)?|(?P<pi>pi))(?:/(?P<den>{_NUMBER}))?$"
+)
+
+
+def parse_number(token: str, name: str = "value") -> float:
+    """A number from the command line: ``1.5``, ``-2e-3``, ``pi``, ``-pi/2``, ``2pi/3``,
+    ``2*pi/3``. No expression is evaluated: anything else is a click.BadParameter."""
+    m = _TOKEN.match(token.strip().lower().replace("π", "pi"))
+    if m is None:
+        raise click.BadParameter(
+            f"{token!r} is not a number (examples: 0.5, -1e-3, pi/2, -2pi/3)", param_hint=name
+        )
+    x = float(m["num"]) if m["num"] else 1.0
+    if m["mul"] or m["pi"]:
+        x *= math.pi
+    if m["den"]:
+        den = float(m["den"])
+        if den == 0.0:
+            raise click.BadParameter(f"{token!r} divides by zero", param_hint=name)
+        x /= den
+    return -x if m["sign"] == "-" else x
+
+
+def parse_vector(text: str, name: str, n: int | None = None, degrees: bool = False) -> np.ndarray:
+    """A vector from a comma- or space-separated list of numbers (see parse_number).
+
+    ``n`` is the required length; ``degrees`` converts the values from degrees to radians.
+    """
+    tokens = [t for t in re.split(r"[,\s]+", text.strip()) if t]
+    if not tokens:
+        raise click.BadParameter("expected a list of numbers, got nothing", param_hint=name)
+    v = np.array([parse_number(t, name) for t in tokens])
+    if n is not None and v.size != n:
+        raise click.BadParameter(f"expected {n} values, got {v.size} ({text!r})", param_hint=name)
+    return np.deg2rad(v) if degrees else v
 
 
 @click.group(PROG, cls=HydroarmGroup, context_settings={"help_option_names": ["-h", "--help"]})

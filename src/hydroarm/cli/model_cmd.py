@@ -174,7 +174,7 @@ def model_show(model: str, as_json: bool) -> None:
     if as_json:
         emit_json(summary)
         return
-    from hydroarm.viz_text import print_model_summary
+    from hydroarm.cli.tables import print_model_summary
 
     print_model_summary(summary)
 
