@@ -17,3 +17,16 @@ def test_urdf_doc_seed_mass_matrix(tmp_path):
     np.testing.assert_allclose(M, doc, atol=5e-7)
     assert abs(mass - 5.2) < 1e-12
     assert abs(M[2, 2] - (0.01460667 + 1.4 * 0.2**2)) < 1e-12
+
+
+def test_kinematics_doc_worked_example():
+    arm = hydroarm.load_model("seed")
+    q = np.array([0.3, -0.7, 0.5])
+    np.testing.assert_allclose(
+        hydroarm.fk(arm, q)[:3, 3], [0.619975, 0.191781, -0.227221], atol=5e-7
+    )
+    Jv = hydroarm.jacobian(arm, q)[3:]
+    r = 0.4 * np.cos(q[1]) + 0.35 * np.cos(q[1] + q[2])
+    assert abs(r - 0.648960) < 5e-7
+    assert abs(np.linalg.det(Jv) - (-0.0435579)) < 5e-8
+    assert abs(np.linalg.det(Jv) - (-0.4 * 0.35 * np.sin(q[2]) * r)) < 1e-15

@@ -4,7 +4,9 @@ Import stays light: numpy, pydantic and the model code only; sympy, matplotlib a
 when the code that needs them runs.
 """
 
+from hydroarm import trajectory
 from hydroarm.errors import HydroarmError, ModelError
+from hydroarm.kinematics import com_positions, fk, jacobian, link_poses
 from hydroarm.model import Model, load_model
 
 __version__ = "0.1.0"
@@ -17,4 +19,16 @@ def export_urdf(model, path) -> None:
     _export(load_model(model), path)
 
 
-__all__ = ["HydroarmError", "Model", "ModelError", "__version__", "export_urdf", "load_model"]
+__all__ = [
+    "HydroarmError",
+    "Model",
+    "ModelError",
+    "__version__",
+    "com_positions",
+    "export_urdf",
+    "fk",
+    "jacobian",
+    "link_poses",
+    "load_model",
+    "trajectory",
+]
