@@ -67,8 +67,10 @@ def test_fk_degrees_and_text():
     assert "(0, 0, -0.65)" in r.output  # the arm hangs straight down
 
 
-def test_fk_bad_q_is_one_line_usage_error(capfd):
+def test_fk_bad_q_is_one_line_error(capfd):
     code = cli.main(["fk", "seed", "--q", "0,1"], standalone_mode=False)
     err = capfd.readouterr().err
-    assert code == 2
-    assert err.count("\n") == 1 and "expected 3 values" in err
+    assert code == 1
+    assert err == "hydroarm: error: --q has 2 values but model 'seed' has 3 joints\n"
+    code = cli.main(["fk", "seed", "--q", "0,x,1"], standalone_mode=False)
+    assert code == 2 and "'x' is not a number" in capfd.readouterr().err

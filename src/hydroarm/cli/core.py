@@ -184,6 +184,24 @@ def parse_vector(text: str, name: str, n: int | None = None, degrees: bool = Fal
     return np.deg2rad(v) if degrees else v
 
 
+def joint_vector(text: str, name: str, model: Model, degrees: bool = False) -> np.ndarray:
+    """Joint values for ``model`` from the command line; with ``degrees``, the revolute
+    joints' values are converted from degrees (prismatic ones stay in m).
+
+    A wrong count is bad input for this model (InputError, exit 1), naming the model.
+    """
+    from hydroarm.validation import InputError
+
+    v = parse_vector(text, name)
+    if v.size != model.dof:
+        raise InputError(
+            f"{name} has {v.size} values but model {model.name!r} has {model.dof} joints"
+        )
+    if degrees:
+        v = np.where(model.packed.joint_type == 0, np.deg2rad(v), v)
+    return v
+
+
 @click.group(PROG, cls=HydroarmGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(
     __version__, "-V", "--version", prog_name=PROG, message="%(prog)s %(version)s"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from hydroarm.cli.core import cli, emit_json, json_option, load, parse_vector
+from hydroarm.cli.core import cli, emit_json, joint_vector, json_option, load
 from hydroarm.spatial import matrix_to_rpy
 
 _Q_HELP = (
@@ -43,10 +43,7 @@ def fk_command(model: str, q_text: str, deg: bool, as_json: bool) -> None:
     from hydroarm.kinematics import com_positions, fk, link_poses
 
     m = load(model)
-    q = parse_vector(q_text, "--q", m.dof)
-    if deg:
-        rev = m.packed.joint_type == 0
-        q = np.where(rev, np.deg2rad(q), q)
+    q = joint_vector(q_text, "--q", m, deg)
     T = fk(m, q)
     Ts = link_poses(m, q)
     C = com_positions(m, q)
