@@ -3,13 +3,31 @@ Cartesian straight lines; each samples q, q̇, q̈ at any array of times."""
 
 from hydroarm.trajectory.base import PiecewisePolynomial, Sample, TrajectoryError
 from hydroarm.trajectory.polynomial import Cubic, Quintic, cubic, quintic
+from hydroarm.trajectory.scaling import (
+    ScaledTrajectory,
+    peak_acceleration,
+    peak_velocity,
+    scale_to_limits,
+    time_scale_factor,
+)
+from hydroarm.trajectory.spline import ViaPoints, via_points
+from hydroarm.trajectory.trapezoid import Trapezoid, trapezoidal
 
 __all__ = [
     "Cubic",
     "PiecewisePolynomial",
     "Quintic",
     "Sample",
+    "ScaledTrajectory",
     "TrajectoryError",
+    "Trapezoid",
+    "ViaPoints",
     "cubic",
+    "peak_acceleration",
+    "peak_velocity",
     "quintic",
+    "scale_to_limits",
+    "time_scale_factor",
+    "trapezoidal",
+    "via_points",
 ]

@@ -47,6 +47,9 @@ class PiecewisePolynomial:
     """
 
     kind = "piecewise polynomial"
+    #: Total factor by which this trajectory was stretched in time from the one it was built
+    #: from (``scale_to_limits``); 1 for a trajectory that was never scaled.
+    time_scale = 1.0
 
     def __init__(self, breaks, coeffs):
         self.breaks = np.asarray(breaks, dtype=float)
@@ -139,3 +142,25 @@ def check_duration(tf, name: str = "tf") -> float:
     if not np.isfinite(t) or t <= 0.0:
         raise TrajectoryError(f"{name} must be > 0 s, got {tf!r}")
     return t
+
+
+def as_limits(x, name: str, n: int, unit: str) -> np.ndarray:
+    """Per-joint limits (n,), > 0; a scalar applies to every joint and +inf means no limit.
+
+    TrajectoryError naming ``name`` (and the entry) for NaN, -inf, zero or negative values.
+    """
+    try:
+        v = np.atleast_1d(np.asarray(x, dtype=float))
+    except (TypeError, ValueError):
+        raise TrajectoryError(f"{name} must be numbers ({unit}), got {x!r}") from None
+    if v.ndim != 1:
+        raise TrajectoryError(f"{name} must be a scalar or a vector, got shape {v.shape}")
+    if v.size == 1 and n != 1:
+        v = np.full(n, v[0])
+    if v.size != n:
+        raise TrajectoryError(f"{name} has {v.size} entries, expected {n}")
+    bad = ~(v > 0.0)  # catches NaN, zero and negatives (and -inf)
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise TrajectoryError(f"{name}[{i}] must be > 0 {unit} (or inf for none), got {v[i]!r}")
+    return v
