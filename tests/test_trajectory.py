@@ -637,3 +637,17 @@ def test_docs_worked_example_trapezoid():
     assert math.isclose(scaled.time_scale, k, rel_tol=1e-12)
     for x in quoted:
         assert any(math.isclose(x, y, abs_tol=6e-4) for y in numbers), f"{x:.4f} not in docs"
+
+
+def test_peaks_give_the_time_of_the_peak():
+    from hydroarm.trajectory import cubic, peaks
+
+    c = cubic([0.0, 1.0], [1.0, -2.0], 4.0)
+    v, tv = peaks(c, 1)
+    a, ta = peaks(c, 2)
+    # a cubic with zero end velocities peaks in velocity at mid-time, 1.5 Δq / tf
+    np.testing.assert_allclose(v, [1.5 / 4.0, 1.5 * 3.0 / 4.0], rtol=1e-14)
+    np.testing.assert_allclose(tv, [2.0, 2.0], rtol=1e-14)
+    # and in acceleration at the start (the first candidate of equal ones), 6 Δq / tf²
+    np.testing.assert_allclose(a, [6.0 / 16.0, 18.0 / 16.0], rtol=1e-14)
+    assert np.all((ta == 0.0) | (ta == 4.0))

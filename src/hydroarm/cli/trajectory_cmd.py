@@ -14,27 +14,6 @@ from hydroarm.cli.core import PROG, cli, emit_json, joint_vector, json_option, l
 DEFAULT_OUT = "hydroarm-out"
 
 
-def _peaks(traj, order: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per joint max |d^order q / dt^order| over [0, tf] and the time it occurs (exact: at an
-    end or a root of the next derivative)."""
-    P = np.polynomial.Polynomial
-    c = traj.piece_coefficients
-    peak, when = np.zeros(traj.n), np.zeros(traj.n)
-    for m in range(c.shape[0]):
-        t0, t1 = traj.breaks[m], traj.breaks[m + 1]
-        for j in range(traj.n):
-            p = P(c[m, j]).deriv(order)
-            cands = [0.0, t1 - t0]
-            for r in p.deriv().roots():
-                if abs(r.imag) < 1e-12 and 0.0 < r.real < t1 - t0:
-                    cands.append(float(r.real))
-            vals = np.abs(p(np.array(cands)))
-            i = int(np.argmax(vals))
-            if vals[i] > peak[j]:
-                peak[j], when[j] = vals[i], t0 + cands[i]
-    return peak, when
-
-
 def _out_dir(out: str | None) -> Path:
     return Path(out if out is not None else DEFAULT_OUT)
 
@@ -149,6 +128,7 @@ def _general(
     from hydroarm.fileio import write_atomic
     from hydroarm.trajectory.base import TrajectoryError, check_duration
     from hydroarm.trajectory.polynomial import cubic, quintic
+    from hydroarm.trajectory.scaling import peaks
     from hydroarm.viz.plots import plot_joint_trajectories
 
     missing = [n for n, v in (("--q0", q0s), ("--qf", qfs), ("--tf", tf)) if v is None]
@@ -170,8 +150,8 @@ def _general(
     make = cubic if kind == "cubic" else quintic
     traj = make(ends["--q0"], ends["--qf"], tf)
     coeffs = traj.coefficients
-    vpeak, vt = _peaks(traj, 1)
-    apeak, at = _peaks(traj, 2)
+    vpeak, vt = peaks(traj, 1)
+    apeak, at = peaks(traj, 2)
     vlim = np.array([j.velocity_limit for j in m.joints])
     warnings = [
         f"{j.name} peaks at {vpeak[i]:.6g} {'rad/s' if revolute[i] else 'm/s'}, above its "

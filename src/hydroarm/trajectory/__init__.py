@@ -7,6 +7,7 @@ from hydroarm.trajectory.scaling import (
     ScaledTrajectory,
     peak_acceleration,
     peak_velocity,
+    peaks,
     scale_to_limits,
     time_scale_factor,
 )
@@ -25,6 +26,7 @@ __all__ = [
     "cubic",
     "peak_acceleration",
     "peak_velocity",
+    "peaks",
     "quintic",
     "scale_to_limits",
     "time_scale_factor",

@@ -27,29 +27,35 @@ def derivative_coefficients(c: np.ndarray, order: int = 1) -> np.ndarray:
     return c[..., order:] * factor
 
 
-def _peak_abs(c: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """max over each piece τ ∈ [0, h_j] and over pieces of |p(τ)|: (n,) for c (m, n, k).
+def _peak_abs(c: np.ndarray, breaks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(max |p|, time of the max) per joint over all pieces: (n,) each, for c (m, n, k).
 
     Candidates are the piece end points and the real parts of the roots of p' clipped into
     [0, h_j]; every candidate lies in the piece, so the result is never above the true peak.
     """
     m, n, k = c.shape
-    powers = np.arange(k)
-    ends = np.stack([np.zeros_like(h), h], axis=1)  # (m, 2)
-    vals = np.abs(np.einsum("mnk,mtk->mnt", c, ends[:, :, None] ** powers))
-    peak = vals.max(axis=(0, 2)) if m else np.zeros(n)
-    if k <= 2:
-        return peak
-    dc = derivative_coefficients(c)
+    h = np.diff(breaks)
+    peak, when = np.zeros(n), np.zeros(n)
+    dc = derivative_coefficients(c) if k > 2 else None
     for j in range(m):
         for i in range(n):
-            d = np.trim_zeros(dc[j, i], "b")
-            if d.size < 2:
-                continue
-            roots = np.clip(np.polynomial.polynomial.polyroots(d).real, 0.0, h[j])
-            p = np.abs(np.polynomial.polynomial.polyval(roots, c[j, i]))
-            peak[i] = max(peak[i], float(p.max()))
-    return peak
+            cands = [0.0, h[j]]
+            if dc is not None:
+                d = np.trim_zeros(dc[j, i], "b")
+                if d.size >= 2:
+                    cands.extend(np.clip(np.polynomial.polynomial.polyroots(d).real, 0, h[j]))
+            tau = np.array(cands)
+            vals = np.abs(np.polynomial.polynomial.polyval(tau, c[j, i]))
+            best = int(np.argmax(vals))
+            if vals[best] > peak[i]:
+                peak[i], when[i] = vals[best], breaks[j] + tau[best]
+    return peak, when
+
+
+def peaks(traj: PiecewisePolynomial, order: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Exact max |dᵒq/dtᵒ| of every joint and the time it is reached: ((n,), (n,) s)."""
+    c = _check_traj(traj).piece_coefficients
+    return _peak_abs(derivative_coefficients(c, order), traj.breaks)
 
 
 def _check_traj(traj) -> PiecewisePolynomial:
@@ -60,14 +66,12 @@ def _check_traj(traj) -> PiecewisePolynomial:
 
 def peak_velocity(traj: PiecewisePolynomial) -> np.ndarray:
     """Exact max |q̇| of every joint over the trajectory, (n,) rad/s."""
-    c = _check_traj(traj).piece_coefficients
-    return _peak_abs(derivative_coefficients(c, 1), np.diff(traj.breaks))
+    return peaks(traj, 1)[0]
 
 
 def peak_acceleration(traj: PiecewisePolynomial) -> np.ndarray:
     """Exact max |q̈| of every joint over the trajectory, (n,) rad/s²."""
-    c = _check_traj(traj).piece_coefficients
-    return _peak_abs(derivative_coefficients(c, 2), np.diff(traj.breaks))
+    return peaks(traj, 2)[0]
 
 
 class ScaledTrajectory(PiecewisePolynomial):
