@@ -7,6 +7,7 @@ when the code that needs them runs.
 from hydroarm import trajectory
 from hydroarm.errors import HydroarmError, ModelError
 from hydroarm.kinematics import com_positions, fk, jacobian, link_poses
+from hydroarm.kinematics.ik import IKSolution, UnreachableError, ik
 from hydroarm.model import Model, load_model
 
 __version__ = "0.1.0"
@@ -21,14 +22,17 @@ def export_urdf(model, path) -> None:
 
 __all__ = [
     "HydroarmError",
+    "IKSolution",
     "Model",
     "ModelError",
     "__version__",
     "com_positions",
     "export_urdf",
     "fk",
+    "ik",
     "jacobian",
     "link_poses",
     "load_model",
     "trajectory",
+    "UnreachableError",
 ]

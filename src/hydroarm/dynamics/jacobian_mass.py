@@ -19,13 +19,13 @@ def mass_matrix_jacobian(model: Model, q) -> np.ndarray:
     """Mass matrix (n, n) kg·m² (or (N, n, n) for a batch), payload and armature included."""
     qb, single = as_configuration(model, q)
     P = model.packed
-    _, T = _chain(model, qb)
+    F, T = _chain(model, qb)
     N, n = qb.shape
     M = np.zeros((N, n, n))
     for i in range(n):
         R = T[:, i, :3, :3]
         c = R @ P.com[i] + T[:, i, :3, 3]
-        Jac = point_jacobians(model, qb, i, c)
+        Jac = point_jacobians(model, qb, i, c, F)
         Jw, Jv = Jac[:, :3], Jac[:, 3:]
         Iw = R @ P.inertia_com[i] @ np.swapaxes(R, 1, 2)
         M += P.mass[i] * np.swapaxes(Jv, 1, 2) @ Jv + np.swapaxes(Jw, 1, 2) @ Iw @ Jw

@@ -9,12 +9,16 @@ from hydroarm.model.model import PRISMATIC, Model
 from hydroarm.validation import InputError, as_configuration
 
 
-def point_jacobians(model: Model, q: np.ndarray, link: int, points: np.ndarray) -> np.ndarray:
+def point_jacobians(
+    model: Model, q: np.ndarray, link: int, points: np.ndarray, F: np.ndarray | None = None
+) -> np.ndarray:
     """Jacobians (N, 6, n), rows [ω; v], of points (N, 3) in base coordinates on ``link``.
 
-    ``q`` is a batch (N, n); joints after ``link`` have zero columns.
+    ``q`` is a batch (N, n); joints after ``link`` have zero columns. ``F`` are the joint
+    frames of ``q`` if the caller has them already (fk._chain).
     """
-    F, _ = _chain(model, q)
+    if F is None:
+        F, _ = _chain(model, q)
     N, n = q.shape
     Jac = np.zeros((N, 6, n))
     for j in range(link + 1):
@@ -41,9 +45,9 @@ def jacobian(model: Model, q, link: int | str = -1, point=(0.0, 0.0, 0.0)) -> np
     p = np.asarray(point, dtype=float)
     if p.shape != (3,) or not np.all(np.isfinite(p)):
         raise InputError(f"point must be 3 finite numbers (m, link frame), got {point!r}")
-    _, T = _chain(model, qb)
+    F, T = _chain(model, qb)
     pw = T[:, i, :3, :3] @ p + T[:, i, :3, 3]
-    Jac = point_jacobians(model, qb, i, pw)
+    Jac = point_jacobians(model, qb, i, pw, F)
     return Jac[0] if single else Jac
 
 
