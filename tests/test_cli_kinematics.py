@@ -74,3 +74,36 @@ def test_fk_bad_q_is_one_line_error(capfd):
     assert err == "hydroarm: error: --q has 2 values but model 'seed' has 3 joints\n"
     code = cli.main(["fk", "seed", "--q", "0,x,1"], standalone_mode=False)
     assert code == 2 and "'x' is not a number" in capfd.readouterr().err
+
+
+def test_ik_lists_all_four_branches_json():
+    r = run("ik", "seed", "--target", "0.1", "0.05", "0.75", "--json")
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.output)
+    branches = {s["branch"] for s in doc["solutions"]}
+    assert branches == {"front/elbow-up", "front/elbow-down", "back/elbow-up", "back/elbow-down"}
+    arm = hydroarm.load_model("seed")
+    for s in doc["solutions"]:
+        assert s["success"] is True
+        np.testing.assert_allclose(fk(arm, s["q"])[:3, 3], [0.1, 0.05, 0.75], atol=1e-12)
+
+
+def test_ik_negative_coordinates_and_pose_in_degrees():
+    arm = hydroarm.load_model("seed")
+    q = np.array([0.4, -0.9, 1.1])
+    T = fk(arm, q)
+    from hydroarm.spatial import matrix_to_rpy
+
+    rpy = np.rad2deg(matrix_to_rpy(T[:3, :3]))
+    args = ["ik", "seed", "--target", *map(repr, T[:3, 3]), "--rpy", *map(repr, rpy), "--deg"]
+    r = run(*args, "--json")
+    assert r.exit_code == 0, r.output
+    sols = json.loads(r.output)["solutions"]
+    assert any(np.allclose(s["q"], q, atol=1e-9) for s in sols)
+
+
+def test_ik_unreachable_is_one_line_with_the_distance(capfd):
+    code = cli.main(["ik", "seed", "--target", "2", "0", "0"], standalone_mode=False)
+    err = capfd.readouterr().err
+    assert code == 1
+    assert err.count("\n") == 1 and "1.2525 m beyond the reach of 0.75 m" in err

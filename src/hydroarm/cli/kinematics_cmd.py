@@ -80,3 +80,85 @@ def fk_command(model: str, q_text: str, deg: bool, as_json: bool) -> None:
             for i, lk in enumerate(m.links)
         ],
     )
+
+
+@cli.command("ik")
+@click.argument("model", metavar="MODEL")
+@click.option(
+    "--target",
+    nargs=3,
+    required=True,
+    metavar="X Y Z",
+    help="Tool position in the base frame (m); numbers or pi expressions.",
+)
+@click.option(
+    "--rpy",
+    nargs=3,
+    default=None,
+    metavar="R P Y",
+    help="Also the tool orientation, roll-pitch-yaw (rad, or degrees with --deg): a full pose.",
+)
+@click.option(
+    "--method",
+    type=click.Choice(["auto", "closed-form", "numeric"]),
+    default="auto",
+    show_default=True,
+    help="auto: the closed form where the arm's structure has one, else numeric.",
+)
+@click.option("--q0", "q0_text", default=None, metavar="Q", help="Initial guess / preferred q.")
+@click.option("--deg", is_flag=True, help="--rpy, --q0 and the printed angles in degrees.")
+@click.option("--seed", default=0, show_default=True, help="Seed of the numeric restarts.")
+@json_option
+def ik_command(model, target, rpy, method, q0_text, deg, seed, as_json) -> None:
+    """Inverse kinematics: every solution for a tool position (or pose), labelled."""
+    from hydroarm.cli.core import parse_number
+    from hydroarm.kinematics.ik import ik
+    from hydroarm.spatial import rpy_to_matrix, transform
+
+    m = load(model)
+    p = np.array([parse_number(x, "--target") for x in target])
+    goal = p
+    if rpy is not None:
+        angles = np.array([parse_number(x, "--rpy") for x in rpy])
+        goal = transform(rpy_to_matrix(np.deg2rad(angles) if deg else angles), p)
+    q0 = joint_vector(q0_text, "--q0", m, deg) if q0_text is not None else None
+    sols = ik(m, goal, method=method, q0=q0, seed=seed)
+    if as_json:
+        emit_json(
+            {
+                "model": m.name,
+                "target": goal,
+                "solutions": [
+                    {
+                        "branch": s.branch,
+                        "q": s.q,
+                        "residual": s.residual,
+                        "iterations": s.iterations,
+                        "success": s.success,
+                        "singular": s.singular,
+                    }
+                    for s in sols
+                ],
+            }
+        )
+        return
+    unit = "deg" if deg else "rad"
+    rev = m.packed.joint_type == 0
+    rows = []
+    for s in sols:
+        q = np.where(rev, np.rad2deg(s.q), s.q) if deg else s.q
+        rows.append(
+            [
+                s.branch,
+                _fmt(q),
+                f"{s.residual:.3g}",
+                str(s.iterations),
+                "yes" if s.success else "NO",
+                "yes" if s.singular else "",
+            ]
+        )
+    _table(
+        f"{m.name}: {len(sols)} solution(s) for target {_fmt(p)} m",
+        ["branch", f"q [{unit}]", "residual", "iterations", "success", "singular"],
+        rows,
+    )
