@@ -95,7 +95,8 @@ def test_ik_negative_coordinates_and_pose_in_degrees():
     from hydroarm.spatial import matrix_to_rpy
 
     rpy = np.rad2deg(matrix_to_rpy(T[:3, :3]))
-    args = ["ik", "seed", "--target", *map(repr, T[:3, 3]), "--rpy", *map(repr, rpy), "--deg"]
+    nums = [str(float(x)) for x in (*T[:3, 3], *rpy)]
+    args = ["ik", "seed", "--target", *nums[:3], "--rpy", *nums[3:], "--deg"]
     r = run(*args, "--json")
     assert r.exit_code == 0, r.output
     sols = json.loads(r.output)["solutions"]
