@@ -2,6 +2,7 @@
 Cartesian straight lines; each samples q, q̇, q̈ at any array of times."""
 
 from hydroarm.trajectory.base import PiecewisePolynomial, Sample, TrajectoryError
+from hydroarm.trajectory.cartesian import CartesianLine, cartesian_line
 from hydroarm.trajectory.polynomial import Cubic, Quintic, cubic, quintic
 from hydroarm.trajectory.scaling import (
     ScaledTrajectory,
@@ -15,6 +16,8 @@ from hydroarm.trajectory.spline import ViaPoints, via_points
 from hydroarm.trajectory.trapezoid import Trapezoid, trapezoidal
 
 __all__ = [
+    "CartesianLine",
+    "cartesian_line",
     "Cubic",
     "PiecewisePolynomial",
     "Quintic",
