@@ -72,5 +72,32 @@ def main() -> None:
     )
 
 
+def bench_ik() -> None:
+    """IK of the seed arm: hydroarm closed form and numeric against rtb's ikine_LM."""
+    from spatialmath import SE3
+
+    arm = hydroarm.load_model("seed")
+    robot = rtb_robot(arm)
+    q_true = np.array([0.3, -0.7, 0.5])
+    p = hydroarm.fk(arm, q_true)[:3, 3]
+    mask = [1, 1, 1, 0, 0, 0]  # position only
+    Tgoal = SE3(hydroarm.fk(arm, q_true))
+    sol = robot.ikine_LM(Tgoal, q0=np.zeros(3), mask=mask)
+    assert sol.success
+    t_cf = per_call(lambda: hydroarm.ik(arm, p))
+    t_nm = per_call(lambda: hydroarm.ik(arm, p, method="numeric", q0=np.zeros(3)))
+    t_rtb = per_call(lambda: robot.ikine_LM(Tgoal, q0=np.zeros(3), mask=mask))
+    report(
+        "IK of the seed arm, tool position (µs per call; ratio = hydroarm / rtb.ikine_LM)",
+        [
+            ("closed form (all branches)", t_cf * 1e6, t_cf / t_rtb),
+            ("numeric LM from q = 0", t_nm * 1e6, t_nm / t_rtb),
+            ("rtb ikine_LM from q = 0", t_rtb * 1e6, 1.0),
+        ],
+        ("solver", "µs", "÷rtb"),
+    )
+
+
 if __name__ == "__main__":
     main()
+    bench_ik()

@@ -112,7 +112,7 @@ def ik(
     if method in ("auto", "closed-form"):
         from hydroarm.kinematics import ik_closed_form as cf
 
-        geom, why = cf.ypp_geometry(model)
+        geom, why = model.derived("ik.ypp_geometry", cf.ypp_geometry)
         if geom is not None:
             return cf.solve(model, geom, p, R, q0=q0a, tol=tol, limits=limits)
         if method == "closed-form":

@@ -318,6 +318,14 @@ class Model:
     payload: Body | None = None
     description: str = ""
     source: str = ""
+    _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def derived(self, key: str, build):
+        """Data derived from this (constant) model, built once by ``build(model)`` and kept:
+        e.g. the closed-form IK geometry. Never model data itself."""
+        if key not in self._derived:
+            self._derived[key] = build(self)
+        return self._derived[key]
 
     @property
     def dof(self) -> int:
