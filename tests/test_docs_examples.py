@@ -30,3 +30,19 @@ def test_kinematics_doc_worked_example():
     assert abs(r - 0.648960) < 5e-7
     assert abs(np.linalg.det(Jv) - (-0.0435579)) < 5e-8
     assert abs(np.linalg.det(Jv) - (-0.4 * 0.35 * np.sin(q[2]) * r)) < 1e-15
+
+
+def test_readme_30_second_example_runs_and_its_comments_hold(tmp_path, monkeypatch, capsys):
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    block = re.search(r"## 30 seconds\n\n```python\n(.*?)```", readme, re.S).group(1)
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {}
+    exec(compile(block, "README.md", "exec"), namespace)  # our own README, not user input
+    out = capsys.readouterr().out
+    assert out.startswith("3 5.2\n['turret', 'upper_arm', 'forearm']\n0.00098")
+    assert "front/elbow-up [0.4636" in out.replace("[ ", "[")
+    assert (tmp_path / "seed.urdf").exists()
+    np.testing.assert_allclose(namespace["q"][2], [1.0472, 1.5708, -0.5236])
