@@ -1,0 +1,163 @@
+"""Recursive Newton-Euler inverse dynamics (Featherstone, RBDA §5.3), compiled.
+
+Per link i, in link coordinates, with Xup the motion transform from link i-1 (the mounting
+frame for i = 1) and S_i the motion subspace:
+
+    v_i = Xup_i v_{i-1} + S_i q̇_i
+    a_i = Xup_i a_{i-1} + S_i q̈_i + v_i ×m S_i q̇_i
+    f_i = I_i a_i + v_i ×* I_i v_i - f_g,i - f_ext,i
+    τ_i = S_iᵀ f_i (+ armature_i q̈_i + friction_i(q̇_i)),   f_{i-1} += Xup_iᵀ f_i
+
+The base (mounting frame) moves with spatial velocity v_0 and spatial acceleration a_0, in its
+own coordinates. Weight is an explicit wrench f_g,i = [c_i × m_i g_i; m_i g_i] on the rigid
+mass (never through the base acceleration), so an inertia I_i that includes added mass feels no
+gravity. f_i is the wrench link i-1 exerts on link i through joint i (link-i coordinates,
+about link i's origin).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hydroarm.dynamics.packing import (
+    COL_ARM,
+    COL_COM,
+    COL_COUL,
+    COL_EPS,
+    COL_I,
+    COL_MASS,
+    COL_S,
+    COL_VISC,
+)
+from hydroarm.dynamics.spatial_nb import (
+    crf_mul_add,
+    crm_mul,
+    force_to_parent_add,
+    jit,
+    joint_transform,
+    mat6_vec_add,
+    motion_to_child,
+)
+
+#: base array layout: v0 (6) | a0 (6) | gravity in mounting-frame coordinates (3)
+BASE_LEN = 15
+
+
+@jit
+def friction_torque(row, qd):
+    """Viscous + smooth Coulomb friction b q̇ + F_c tanh(q̇/ε) of one joint (N·m or N)."""
+    return row[COL_VISC] * qd + row[COL_COUL] * np.tanh(qd / row[COL_EPS])
+
+
+@jit
+def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps):
+    """One state: τ (n,) and the joint wrenches F (n, 6); Rs (n,3,3), ps (n,3) get the link
+    transforms. Allocation-free apart from a few 6-vectors per call."""
+    n = rows.shape[0]
+    v = np.empty(6)
+    a = np.empty(6)
+    vp = base[0:6].copy()
+    ap = base[6:12].copy()
+    g = base[12:15].copy()
+    gi = np.empty(3)
+    tmp = np.empty(6)
+    Iv = np.empty(6)
+    for i in range(n):
+        row = rows[i]
+        R = Rs[i]
+        p = ps[i]
+        joint_transform(row, q[i], R, p)
+        motion_to_child(R, p, vp, v)
+        motion_to_child(R, p, ap, a)
+        for k in range(6):
+            s = row[COL_S + k]
+            v[k] += s * qd[i]
+            a[k] += s * qdd[i]
+        crm_mul(v, row[COL_S : COL_S + 6], tmp)
+        for k in range(6):
+            a[k] += tmp[k] * qd[i]
+        # gravity in link coordinates: g_i = Rᵀ g_{i-1}
+        for k in range(3):
+            gi[k] = R[0, k] * g[0] + R[1, k] * g[1] + R[2, k] * g[2]
+        f = F[i]
+        for k in range(6):
+            f[k] = 0.0
+            Iv[k] = 0.0
+        mat6_vec_add(row, COL_I, a, f)
+        mat6_vec_add(row, COL_I, v, Iv)
+        crf_mul_add(v, Iv, f)
+        m = row[COL_MASS]
+        cx, cy, cz = row[COL_COM], row[COL_COM + 1], row[COL_COM + 2]
+        wx, wy, wz = m * gi[0], m * gi[1], m * gi[2]
+        f[0] -= cy * wz - cz * wy
+        f[1] -= cz * wx - cx * wz
+        f[2] -= cx * wy - cy * wx
+        f[3] -= wx
+        f[4] -= wy
+        f[5] -= wz
+        if use_fext:
+            for k in range(6):
+                f[k] -= fext[i, k]
+        for k in range(6):
+            vp[k] = v[k]
+            ap[k] = a[k]
+        for k in range(3):
+            g[k] = gi[k]
+    for i in range(n - 1, -1, -1):
+        row = rows[i]
+        f = F[i]
+        t = 0.0
+        for k in range(6):
+            t += row[COL_S + k] * f[k]
+        t += row[COL_ARM] * qdd[i]
+        if friction:
+            t += friction_torque(row, qd[i])
+        tau[i] = t
+        if i > 0:
+            force_to_parent_add(Rs[i], ps[i], f, F[i - 1])
+
+
+@jit
+def rnea(rows, q, qd, qdd, base, fext, use_fext, friction, tau):
+    """τ (n,) for one state (the kernel entry point)."""
+    n = rows.shape[0]
+    F = np.empty((n, 6))
+    Rs = np.empty((n, 3, 3))
+    ps = np.empty((n, 3))
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps)
+
+
+@jit
+def rnea_batch(rows, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU):
+    """τ (N, n) for a batch of states; BASE (N, 15); FEXT (N, n, 6)."""
+    N, n = Q.shape
+    F = np.empty((n, 6))
+    Rs = np.empty((n, 3, 3))
+    ps = np.empty((n, 3))
+    for k in range(N):
+        rnea_core(
+            rows, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k], F, Rs, ps
+        )
+
+
+@jit
+def rnea_details(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, V, A):
+    """τ, joint wrenches F (n,6), link transforms and link spatial velocities V and
+    accelerations A (n, 6), link coordinates."""
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps)
+    n = rows.shape[0]
+    vp = base[0:6].copy()
+    ap = base[6:12].copy()
+    tmp = np.empty(6)
+    for i in range(n):
+        row = rows[i]
+        motion_to_child(Rs[i], ps[i], vp, V[i])
+        motion_to_child(Rs[i], ps[i], ap, A[i])
+        for k in range(6):
+            V[i, k] += row[COL_S + k] * qd[i]
+            A[i, k] += row[COL_S + k] * qdd[i]
+        crm_mul(V[i], row[COL_S : COL_S + 6], tmp)
+        for k in range(6):
+            A[i, k] += tmp[k] * qd[i]
+            vp[k] = V[i, k]
+            ap[k] = A[i, k]

@@ -1,0 +1,136 @@
+"""Compiled spatial-algebra helpers for the dynamics kernels (Numba, allocation-free).
+
+Vectors are angular-first [ω; v]. A link transform is kept as (R, p), ^{i-1}T_i: R maps child
+to parent axes, p is the child origin in parent coordinates. ``out`` arguments are written in
+place; no helper allocates.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from hydroarm.dynamics.packing import COL_PA, COL_PB, COL_RA, COL_RB, COL_TYPE
+
+jit = nb.njit(cache=True, fastmath=False, nogil=True)
+
+
+@jit
+def joint_transform(row, q, R, p):
+    """(R, p) of ^{i-1}T_i(q) = (R_A, p_A) · J(q) · (R_B, p_B) for one packed joint row."""
+    prismatic = row[COL_TYPE] != 0.0
+    if prismatic:
+        c, s, dz = 1.0, 0.0, q
+    else:
+        c, s, dz = np.cos(q), np.sin(q), 0.0
+    # M = R_A · Rz(q), one row at a time; then R = M · R_B, p = p_A + M · (p_B + dz e_z)
+    for r in range(3):
+        a0 = row[COL_RA + 3 * r]
+        a1 = row[COL_RA + 3 * r + 1]
+        m0 = a0 * c + a1 * s
+        m1 = -a0 * s + a1 * c
+        m2 = row[COL_RA + 3 * r + 2]
+        for k in range(3):
+            R[r, k] = m0 * row[COL_RB + k] + m1 * row[COL_RB + 3 + k] + m2 * row[COL_RB + 6 + k]
+        p[r] = (
+            row[COL_PA + r] + m0 * row[COL_PB] + m1 * row[COL_PB + 1] + m2 * (row[COL_PB + 2] + dz)
+        )
+
+
+@jit
+def motion_to_child(R, p, m, out):
+    """out = X m: a motion vector from parent to child coordinates."""
+    w0, w1, w2 = m[0], m[1], m[2]
+    u0 = m[3] + w1 * p[2] - w2 * p[1]
+    u1 = m[4] + w2 * p[0] - w0 * p[2]
+    u2 = m[5] + w0 * p[1] - w1 * p[0]
+    for k in range(3):
+        out[k] = R[0, k] * w0 + R[1, k] * w1 + R[2, k] * w2
+        out[3 + k] = R[0, k] * u0 + R[1, k] * u1 + R[2, k] * u2
+
+
+@jit
+def force_to_parent_add(R, p, f, out):
+    """out += Xᵀ f: a force vector from child to parent coordinates, accumulated."""
+    f0 = R[0, 0] * f[3] + R[0, 1] * f[4] + R[0, 2] * f[5]
+    f1 = R[1, 0] * f[3] + R[1, 1] * f[4] + R[1, 2] * f[5]
+    f2 = R[2, 0] * f[3] + R[2, 1] * f[4] + R[2, 2] * f[5]
+    n0 = R[0, 0] * f[0] + R[0, 1] * f[1] + R[0, 2] * f[2]
+    n1 = R[1, 0] * f[0] + R[1, 1] * f[1] + R[1, 2] * f[2]
+    n2 = R[2, 0] * f[0] + R[2, 1] * f[1] + R[2, 2] * f[2]
+    out[0] += n0 + p[1] * f2 - p[2] * f1
+    out[1] += n1 + p[2] * f0 - p[0] * f2
+    out[2] += n2 + p[0] * f1 - p[1] * f0
+    out[3] += f0
+    out[4] += f1
+    out[5] += f2
+
+
+@jit
+def crm_mul(v, m, out):
+    """out = v ×m m (motion cross product)."""
+    w0, w1, w2, u0, u1, u2 = v[0], v[1], v[2], v[3], v[4], v[5]
+    a0, a1, a2, b0, b1, b2 = m[0], m[1], m[2], m[3], m[4], m[5]
+    out[0] = w1 * a2 - w2 * a1
+    out[1] = w2 * a0 - w0 * a2
+    out[2] = w0 * a1 - w1 * a0
+    out[3] = w1 * b2 - w2 * b1 + u1 * a2 - u2 * a1
+    out[4] = w2 * b0 - w0 * b2 + u2 * a0 - u0 * a2
+    out[5] = w0 * b1 - w1 * b0 + u0 * a1 - u1 * a0
+
+
+@jit
+def crf_mul_add(v, f, out):
+    """out += v ×* f (force cross product)."""
+    w0, w1, w2, u0, u1, u2 = v[0], v[1], v[2], v[3], v[4], v[5]
+    n0, n1, n2, f0, f1, f2 = f[0], f[1], f[2], f[3], f[4], f[5]
+    out[0] += w1 * n2 - w2 * n1 + u1 * f2 - u2 * f1
+    out[1] += w2 * n0 - w0 * n2 + u2 * f0 - u0 * f2
+    out[2] += w0 * n1 - w1 * n0 + u0 * f1 - u1 * f0
+    out[3] += w1 * f2 - w2 * f1
+    out[4] += w2 * f0 - w0 * f2
+    out[5] += w0 * f1 - w1 * f0
+
+
+@jit
+def mat6_vec_add(Irow, off, v, out):
+    """out += I v with I (6×6) stored row-major in Irow[off:off+36]."""
+    for r in range(6):
+        s = 0.0
+        for k in range(6):
+            s += Irow[off + 6 * r + k] * v[k]
+        out[r] += s
+
+
+@jit
+def inertia_to_parent_add(R, p, I, out):
+    """out += Xᵀ I X for a 6×6 (spatial inertia or articulated inertia) in child coords."""
+    X = np.zeros((6, 6))
+    for r in range(3):
+        for k in range(3):
+            X[r, k] = R[k, r]
+            X[3 + r, 3 + k] = R[k, r]
+    # lower-left block: -Rᵀ [p]×
+    px = np.zeros((3, 3))
+    px[0, 1], px[0, 2] = -p[2], p[1]
+    px[1, 0], px[1, 2] = p[2], -p[0]
+    px[2, 0], px[2, 1] = -p[1], p[0]
+    for r in range(3):
+        for k in range(3):
+            s = 0.0
+            for m in range(3):
+                s += R[m, r] * px[m, k]
+            X[3 + r, k] = -s
+    IX = np.zeros((6, 6))
+    for r in range(6):
+        for k in range(6):
+            s = 0.0
+            for m in range(6):
+                s += I[r, m] * X[m, k]
+            IX[r, k] = s
+    for r in range(6):
+        for k in range(6):
+            s = 0.0
+            for m in range(6):
+                s += X[m, r] * IX[m, k]
+            out[r, k] += s
