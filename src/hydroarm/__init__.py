@@ -5,6 +5,15 @@ when the code that needs them runs.
 """
 
 from hydroarm import trajectory
+from hydroarm.base_motion import BaseMotion, ConstantAcceleration, ConstantVelocity, FixedBase
+from hydroarm.dynamics import (
+    coriolis_matrix,
+    forward_dynamics,
+    gravity_torque,
+    inverse_dynamics,
+    inverse_dynamics_details,
+    mass_matrix,
+)
 from hydroarm.errors import HydroarmError, ModelError
 from hydroarm.kinematics import com_positions, fk, jacobian, link_poses
 from hydroarm.kinematics.ik import IKSolution, UnreachableError, ik
@@ -21,6 +30,16 @@ def export_urdf(model, path) -> None:
 
 
 __all__ = [
+    "BaseMotion",
+    "ConstantAcceleration",
+    "ConstantVelocity",
+    "FixedBase",
+    "coriolis_matrix",
+    "forward_dynamics",
+    "gravity_torque",
+    "inverse_dynamics",
+    "inverse_dynamics_details",
+    "mass_matrix",
     "HydroarmError",
     "IKSolution",
     "Model",

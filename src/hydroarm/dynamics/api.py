@@ -1,0 +1,326 @@
+"""Public dynamics functions: validation, then the compiled kernels.
+
+Every function takes one state (n,) or a batch (N, n) (time or samples along the first axis),
+an environment ``env`` (None: vacuum with standard gravity (0, 0, -9.81) m/s² in the world), a
+base motion ``base`` (None: fixed at the world origin; a 4×4 pose; or a BaseMotion) and the
+time ``t`` (s; a scalar, or (N,) for a batch) at which the base motion is read.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydroarm.base_motion import BaseMotion, as_base_motion
+from hydroarm.dynamics.packing import kernel_rows
+from hydroarm.model.model import Model
+from hydroarm.validation import InputError, as_configuration
+
+STANDARD_GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+def gravity_of(env) -> np.ndarray:
+    """The gravity vector (world, m/s²) of an environment; None is vacuum, standard g."""
+    if env is None:
+        return STANDARD_GRAVITY
+    if getattr(env, "density", 0.0):
+        raise InputError(
+            "environments with a fluid are not supported by the rigid-body dynamics yet; "
+            "use env=None (vacuum)"
+        )
+    g = np.asarray(getattr(env, "gravity", STANDARD_GRAVITY), dtype=float).reshape(3)
+    if not np.all(np.isfinite(g)):
+        raise InputError(f"gravity must be finite, got {g.tolist()}")
+    return g
+
+
+def _states(model: Model, names_values: list[tuple[str, object]]):
+    """Validated batches (N, n) of several state arrays with one shape; and ``single``."""
+    out = []
+    single = None
+    shape = None
+    for name, value in names_values:
+        arr, s = as_configuration(model, value, name)
+        if shape is None:
+            shape, single = arr.shape, s
+        elif arr.shape != shape or s != single:
+            first = names_values[0][0]
+            raise InputError(
+                f"{name} has shape {np.shape(value)} but {first} has shape "
+                f"{np.shape(names_values[0][1])}: give one state (n,) or batches of equal size"
+            )
+        out.append(np.ascontiguousarray(arr))
+    return out, bool(single)
+
+
+def sample_times(t, N: int) -> np.ndarray:
+    """``t`` as (N,) sample times: a scalar for every sample, or one time per sample."""
+    try:
+        ts = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"t must be a number of seconds or an array of them, got {t!r}") from None
+    if ts.ndim == 0:
+        ts = np.full(N, float(ts))
+    if ts.shape != (N,):
+        raise InputError(f"t must be a scalar or have {N} entries, got shape {np.shape(t)}")
+    return ts
+
+
+def base_array(base: BaseMotion, t, N: int, gravity: np.ndarray) -> np.ndarray:
+    """(N, 15) per-sample [v0 (6) | a0 (6) | gravity in vehicle coordinates (3)]."""
+    ts = sample_times(t, N)
+    if not np.all(np.isfinite(ts)):
+        raise InputError("t must be finite")
+    out = np.empty((N, 15))
+    if not base.moving:
+        st = base.state(0.0)
+        out[:, :12] = 0.0
+        out[:, 12:] = st.pose[:3, :3].T @ gravity
+        return out
+    for k in range(N):
+        st = base.state(float(ts[k]))
+        out[k, :6] = st.velocity
+        out[k, 6:12] = st.acceleration
+        out[k, 12:] = st.pose[:3, :3].T @ gravity
+    return out
+
+
+def _fext(model: Model, fext, N: int, single: bool) -> tuple[np.ndarray, bool]:
+    n = model.dof
+    if fext is None:
+        return np.zeros((N, n, 6)), False
+    f = np.asarray(fext, dtype=float)
+    if f.shape == (n, 6):
+        f = np.broadcast_to(f, (N, n, 6))
+    if f.shape != (N, n, 6):
+        raise InputError(
+            f"fext must have shape ({n}, 6) or ({N}, {n}, 6) (one wrench [n; f] per link, "
+            f"link coordinates), got {np.shape(fext)}"
+        )
+    if not np.all(np.isfinite(f)):
+        raise InputError("fext must be finite")
+    return np.ascontiguousarray(f), True
+
+
+def _finish(out: np.ndarray, single: bool) -> np.ndarray:
+    if not np.all(np.isfinite(out)):
+        raise InputError("the dynamics produced a non-finite result (check the model and state)")
+    return out[0] if single else out
+
+
+def inverse_dynamics(
+    model: Model,
+    q,
+    qd,
+    qdd,
+    env=None,
+    base=None,
+    t=0.0,
+    method: str = "rnea",
+    friction: bool = True,
+    fext=None,
+) -> np.ndarray:
+    """Joint torques τ (n,) or (N, n) (N·m; N for prismatic joints) for the motion q, q̇, q̈.
+
+    ``method``: "rnea" (compiled recursive Newton-Euler) or "lagrange" (the paper's
+    formulation, fixed base only, no ``fext``). ``friction``: include the joints' viscous and
+    Coulomb friction. ``fext``: external wrenches on the links (n, 6) or (N, n, 6), [n; f] in
+    link coordinates about each link's origin.
+    """
+    (Q, QD, QDD), single = _states(model, [("q", q), ("qd", qd), ("qdd", qdd)])
+    N = Q.shape[0]
+    g = gravity_of(env)
+    bm = as_base_motion(base)
+    if method == "lagrange":
+        if bm.moving or fext is not None:
+            raise InputError("method='lagrange' supports a fixed base and no fext only")
+        from hydroarm.dynamics.lagrange import inverse_dynamics_lagrange
+
+        g_vehicle = bm.state(0.0).pose[:3, :3].T @ g
+        tau = np.atleast_2d(inverse_dynamics_lagrange(model, Q, QD, QDD, gravity=g_vehicle))
+        tau = tau + QDD * model.packed.armature
+        if friction:
+            tau = tau + joint_friction(model, QD)
+        return _finish(tau, single)
+    if method != "rnea":
+        raise InputError(f"method must be 'rnea' or 'lagrange', got {method!r}")
+    from hydroarm.dynamics.rnea import rnea_batch
+
+    B = base_array(bm, t, N, g)
+    F, use = _fext(model, fext, N, single)
+    tau = np.empty((N, model.dof))
+    rnea_batch(kernel_rows(model), Q, QD, QDD, B, F, use, bool(friction), tau)
+    return _finish(tau, single)
+
+
+def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
+    """Joint friction torques b q̇ + F_c tanh(q̇/ε), same shape as ``qd``."""
+    P = model.packed
+    return P.viscous * qd + P.coulomb * np.tanh(qd / P.epsilon)
+
+
+def mass_matrix(model: Model, q, env=None, base=None, t=0.0) -> np.ndarray:
+    """Joint-space mass matrix M(q) (n, n) or (N, n, n), armature included (CRBA)."""
+    gravity_of(env)
+    (Q,), single = _states(model, [("q", q)])
+    from hydroarm.dynamics.crba import crba_batch
+
+    M = np.empty((Q.shape[0], model.dof, model.dof))
+    crba_batch(kernel_rows(model), Q, M)
+    return _finish(M, single)
+
+
+def forward_dynamics(
+    model: Model, q, qd, tau, env=None, base=None, t=0.0, friction: bool = True, fext=None
+) -> np.ndarray:
+    """Joint accelerations q̈ (n,) or (N, n) under torques τ (ABA)."""
+    (Q, QD, TAU), single = _states(model, [("q", q), ("qd", qd), ("tau", tau)])
+    N = Q.shape[0]
+    from hydroarm.dynamics.aba import aba_batch
+
+    B = base_array(as_base_motion(base), t, N, gravity_of(env))
+    F, use = _fext(model, fext, N, single)
+    qdd = np.empty((N, model.dof))
+    aba_batch(kernel_rows(model), Q, QD, TAU, B, F, use, bool(friction), qdd)
+    return _finish(qdd, single)
+
+
+def gravity_torque(model: Model, q, env=None, base=None) -> np.ndarray:
+    """Torques that hold the arm still against gravity, G(q) (n,) or (N, n)."""
+    (Q,), single = _states(model, [("q", q)])
+    Z = np.zeros_like(Q)
+    bm = as_base_motion(base)
+    pose = bm.state(0.0).pose
+    return inverse_dynamics(
+        model,
+        Q[0] if single else Q,
+        Z[0] if single else Z,
+        Z[0] if single else Z,
+        env=env,
+        base=pose,
+        friction=False,
+    )
+
+
+def coriolis_matrix(model: Model, q, qd, env=None) -> np.ndarray:
+    """Coriolis matrix C(q, q̇) (n, n) or (N, n, n), with Ṁ - 2C skew-symmetric."""
+    gravity_of(env)
+    from hydroarm.dynamics.coriolis import coriolis_matrix_rigid
+
+    return coriolis_matrix_rigid(model, q, qd)
+
+
+@dataclass(frozen=True)
+class InverseDynamicsDetails:
+    """Everything inverse dynamics computes along the way, for one state or a batch
+    (leading axis N when batched).
+
+    - ``tau`` (n,): joint torques (N·m / N), friction included if asked;
+    - ``joint_wrench`` (n, 6): the wrench [n; f] that link i-1 (the vehicle for i = 1) exerts
+      on link i through joint i, in link i's coordinates about its origin;
+    - ``joint_wrench_world`` (n, 6): the same in world axes, about the joint-i frame's origin;
+    - ``link_velocity``, ``link_acceleration`` (n, 6): spatial, link coordinates;
+    - ``com_position``, ``com_velocity``, ``com_acceleration`` (n, 3): each link's centre of
+      mass in the world frame (m, m/s, m/s², classical acceleration);
+    - ``base_wrench`` (6,): the wrench [n; f] the arm exerts on the vehicle, in vehicle
+      coordinates about the vehicle origin; ``base_wrench_world`` (6,): world axes, same point.
+    """
+
+    tau: np.ndarray
+    joint_wrench: np.ndarray
+    joint_wrench_world: np.ndarray
+    link_velocity: np.ndarray
+    link_acceleration: np.ndarray
+    com_position: np.ndarray
+    com_velocity: np.ndarray
+    com_acceleration: np.ndarray
+    base_wrench: np.ndarray
+    base_wrench_world: np.ndarray
+
+
+def inverse_dynamics_details(
+    model: Model,
+    q,
+    qd,
+    qdd,
+    env=None,
+    base=None,
+    t=0.0,
+    method="rnea",
+    friction=True,
+    fext=None,
+) -> InverseDynamicsDetails:
+    """Inverse dynamics with the joint wrenches, link motion, CoM kinematics in the world and
+    the base reaction wrench; see InverseDynamicsDetails. ``method`` must be "rnea"."""
+    if method != "rnea":
+        raise InputError("inverse_dynamics_details computes with method='rnea' only")
+    (Q, QD, QDD), single = _states(model, [("q", q), ("qd", qd), ("qdd", qdd)])
+    N, n = Q.shape
+    bm = as_base_motion(base)
+    g = gravity_of(env)
+    B = base_array(bm, t, N, g)
+    F, use = _fext(model, fext, N, single)
+    ts = sample_times(t, N)
+    from hydroarm.dynamics.rnea import rnea_details
+
+    rows = kernel_rows(model)
+    P = model.packed
+    out = {k: [] for k in InverseDynamicsDetails.__dataclass_fields__}
+    for k in range(N):
+        tau = np.empty(n)
+        W = np.empty((n, 6))
+        Rs = np.empty((n, 3, 3))
+        ps = np.empty((n, 3))
+        V = np.empty((n, 6))
+        A = np.empty((n, 6))
+        rnea_details(
+            rows, Q[k], QD[k], QDD[k], B[k], F[k], use, bool(friction), tau, W, Rs, ps, V, A
+        )
+        pose = bm.state(float(ts[k])).pose
+        # world poses of the link frames
+        T = np.empty((n, 4, 4))
+        prev = pose
+        for i in range(n):
+            Ti = np.eye(4)
+            Ti[:3, :3], Ti[:3, 3] = Rs[i], ps[i]
+            T[i] = prev @ Ti
+            prev = T[i]
+        Rw = T[:, :3, :3]
+        c_link = P.com
+        w_l, v_l = V[:, :3], V[:, 3:]
+        al_l, a_l = A[:, :3], A[:, 3:]
+        vc_l = v_l + np.cross(w_l, c_link)
+        ac_l = a_l + np.cross(al_l, c_link) + np.cross(w_l, vc_l)
+        out["com_position"].append(np.einsum("nij,nj->ni", Rw, c_link) + T[:, :3, 3])
+        out["com_velocity"].append(np.einsum("nij,nj->ni", Rw, vc_l))
+        out["com_acceleration"].append(np.einsum("nij,nj->ni", Rw, ac_l))
+        # joint wrenches in world axes about the joint frame origin
+        Wn, Wf = W[:, :3], W[:, 3:]
+        jo_l = -np.einsum("nji,nj->ni", P.B[:, :3, :3], P.B[:, :3, 3])  # joint origin, link coords
+        n_j = Wn - np.cross(jo_l, Wf)
+        out["joint_wrench_world"].append(
+            np.concatenate(
+                [np.einsum("nij,nj->ni", Rw, n_j), np.einsum("nij,nj->ni", Rw, Wf)], axis=1
+            )
+        )
+        # the vehicle feels minus what it exerts on link 1, moved to the vehicle origin
+        R1, p1 = Rs[0], ps[0]
+        f_v = R1 @ Wf[0]
+        n_v = R1 @ Wn[0] + np.cross(p1, f_v)
+        bw = -np.concatenate([n_v, f_v])
+        out["base_wrench"].append(bw)
+        out["base_wrench_world"].append(
+            np.concatenate([pose[:3, :3] @ bw[:3], pose[:3, :3] @ bw[3:]])
+        )
+        out["tau"].append(tau)
+        out["joint_wrench"].append(W)
+        out["link_velocity"].append(V)
+        out["link_acceleration"].append(A)
+    arrays = {k: np.array(v) for k, v in out.items()}
+    for k, v in arrays.items():
+        if not np.all(np.isfinite(v)):
+            raise InputError(f"the dynamics produced a non-finite {k}")
+    if single:
+        arrays = {k: v[0] for k, v in arrays.items()}
+    return InverseDynamicsDetails(**arrays)
