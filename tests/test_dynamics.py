@@ -319,3 +319,22 @@ def test_external_wrench_on_the_last_link():
     d = inverse_dynamics(SEED, q, qd, qdd, fext=fext) - inverse_dynamics(SEED, q, qd, qdd)
     J = jacobian(SEED, q, 2, (0, 0, 0))
     np.testing.assert_allclose(d, -J[3:].T @ f_world, atol=1e-12)
+
+
+@pytest.mark.parametrize("arm", ARMS, ids=IDS)
+def test_lagrange_method_agrees_with_rnea(arm):
+    for k in range(3):
+        q, qd, qdd = _state(arm.dof, 40 + k)
+        a = inverse_dynamics(arm, q, qd, qdd, method="lagrange")
+        b = inverse_dynamics(arm, q, qd, qdd, method="rnea")
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-10 * max(1.0, np.abs(b).max()))
+    with pytest.raises(InputError, match="fixed base"):
+        inverse_dynamics(arm, q, qd, qdd, method="lagrange", base=ConstantVelocity([1, 0, 0]))
+
+
+@pytest.mark.parametrize("arm", ARMS, ids=IDS)
+def test_public_coriolis_matrix_reproduces_rnea_velocity_terms(arm):
+    q, qd, _ = _state(arm.dof, 50)
+    C = hydroarm.coriolis_matrix(arm, q, qd)
+    h = inverse_dynamics(arm, q, qd, np.zeros(arm.dof), friction=False) - gravity_torque(arm, q)
+    np.testing.assert_allclose(C @ qd, h, rtol=0, atol=1e-10 * max(1.0, np.abs(h).max()))
