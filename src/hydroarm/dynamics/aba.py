@@ -27,16 +27,20 @@ from hydroarm.dynamics.spatial_nb import (
 
 
 @jit
-def aba_core(rows, q, qd, tau, base, fext, use_fext, friction, qdd, Rs, ps, V, C, IA, pA, U):
+def aba_core(
+    rows, q, qd, tau, base, fext, use_fext, friction, qdd, Rs, ps, V, C, IA, pA, U, W, W6, du
+):
     """q̈ (n,) for one state; the other arrays are scratch of shapes (n,3,3), (n,3), (n,6),
-    (n,6), (n,6,6), (n,6), (n,6)."""
+    (n,6), (n,6,6), (n,6), (n,6), W (6, 6), W6 (3, 6, 6), du (n, 2). Allocation-free."""
     n = rows.shape[0]
-    vp = base[0:6].copy()
-    g = base[12:15].copy()
-    gi = np.empty(3)
-    Iv = np.empty(6)
-    d = np.empty(n)
-    u = np.empty(n)
+    vp, gg, Iv, pa, ap, a = W[0], W[1], W[2], W[3], W[4], W[5]
+    g = gg[0:3]
+    gi = gg[3:6]
+    Ia = W6[0]
+    for k in range(6):
+        vp[k] = base[k]
+    for k in range(3):
+        g[k] = base[12 + k]
     for i in range(n):
         row = rows[i]
         joint_transform(row, q[i], Rs[i], ps[i])
@@ -72,8 +76,6 @@ def aba_core(rows, q, qd, tau, base, fext, use_fext, friction, qdd, Rs, ps, V, C
             vp[k] = V[i, k]
         for k in range(3):
             g[k] = gi[k]
-    Ia = np.empty((6, 6))
-    pa = np.empty(6)
     for i in range(n - 1, -1, -1):
         row = rows[i]
         for r in range(6):
@@ -89,8 +91,8 @@ def aba_core(rows, q, qd, tau, base, fext, use_fext, friction, qdd, Rs, ps, V, C
         ui = tau[i] - sp
         if friction:
             ui -= friction_torque(row, qd[i])
-        d[i] = di
-        u[i] = ui
+        du[i, 0] = di
+        du[i, 1] = ui
         if i > 0:
             for r in range(6):
                 for k in range(6):
@@ -100,10 +102,10 @@ def aba_core(rows, q, qd, tau, base, fext, use_fext, friction, qdd, Rs, ps, V, C
                 for k in range(6):
                     s += Ia[r, k] * C[i, k]
                 pa[r] = s
-            inertia_to_parent_add(Rs[i], ps[i], Ia, IA[i - 1])
+            inertia_to_parent_add(Rs[i], ps[i], Ia, IA[i - 1], W6[1], W6[2])
             force_to_parent_add(Rs[i], ps[i], pa, pA[i - 1])
-    ap = base[6:12].copy()
-    a = np.empty(6)
+    for k in range(6):
+        ap[k] = base[6 + k]
     for i in range(n):
         row = rows[i]
         motion_to_child(Rs[i], ps[i], ap, a)
@@ -112,33 +114,46 @@ def aba_core(rows, q, qd, tau, base, fext, use_fext, friction, qdd, Rs, ps, V, C
         ua = 0.0
         for k in range(6):
             ua += U[i, k] * a[k]
-        qddi = (u[i] - ua) / d[i]
+        qddi = (du[i, 1] - ua) / du[i, 0]
         qdd[i] = qddi
         for k in range(6):
             ap[k] = a[k] + row[COL_S + k] * qddi
 
 
 @jit
+def aba_workspace(n):
+    """The scratch arrays of aba_core, carved out of one allocation."""
+    size = 9 * n + 3 * n + 6 * n * 2 + 36 * n + 6 * n * 2 + 36 + 108 + 2 * n
+    buf = np.empty(size)
+    o = 0
+    Rs = buf[o : o + 9 * n].reshape((n, 3, 3))
+    o += 9 * n
+    ps = buf[o : o + 3 * n].reshape((n, 3))
+    o += 3 * n
+    V = buf[o : o + 6 * n].reshape((n, 6))
+    o += 6 * n
+    C = buf[o : o + 6 * n].reshape((n, 6))
+    o += 6 * n
+    IA = buf[o : o + 36 * n].reshape((n, 6, 6))
+    o += 36 * n
+    pA = buf[o : o + 6 * n].reshape((n, 6))
+    o += 6 * n
+    U = buf[o : o + 6 * n].reshape((n, 6))
+    o += 6 * n
+    W = buf[o : o + 36].reshape((6, 6))
+    o += 36
+    W6 = buf[o : o + 108].reshape((3, 6, 6))
+    o += 108
+    du = buf[o : o + 2 * n].reshape((n, 2))
+    return Rs, ps, V, C, IA, pA, U, W, W6, du
+
+
+@jit
 def aba(rows, q, qd, tau, base, fext, use_fext, friction, qdd):
     """q̈ (n,) for one state (the kernel entry point)."""
-    n = rows.shape[0]
+    Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(rows.shape[0])
     aba_core(
-        rows,
-        q,
-        qd,
-        tau,
-        base,
-        fext,
-        use_fext,
-        friction,
-        qdd,
-        np.empty((n, 3, 3)),
-        np.empty((n, 3)),
-        np.empty((n, 6)),
-        np.empty((n, 6)),
-        np.empty((n, 6, 6)),
-        np.empty((n, 6)),
-        np.empty((n, 6)),
+        rows, q, qd, tau, base, fext, use_fext, friction, qdd, Rs, ps, V, C, IA, pA, U, W, W6, du
     )
 
 
@@ -146,13 +161,7 @@ def aba(rows, q, qd, tau, base, fext, use_fext, friction, qdd):
 def aba_batch(rows, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD):
     """q̈ (N, n) for a batch of states."""
     N, n = Q.shape
-    Rs = np.empty((n, 3, 3))
-    ps = np.empty((n, 3))
-    V = np.empty((n, 6))
-    C = np.empty((n, 6))
-    IA = np.empty((n, 6, 6))
-    pA = np.empty((n, 6))
-    U = np.empty((n, 6))
+    Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(n)
     for k in range(N):
         aba_core(
             rows,
@@ -171,4 +180,7 @@ def aba_batch(rows, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD):
             IA,
             pA,
             U,
+            W,
+            W6,
+            du,
         )

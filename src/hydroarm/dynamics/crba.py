@@ -20,8 +20,9 @@ from hydroarm.dynamics.spatial_nb import (
 
 
 @jit
-def crba_core(rows, q, M, IC, Rs, ps):
-    """M (n, n) for one configuration; IC (n, 6, 6), Rs (n, 3, 3), ps (n, 3) scratch."""
+def crba_core(rows, q, M, IC, Rs, ps, W):
+    """M (n, n) for one configuration; IC (n, 6, 6), Rs (n, 3, 3), ps (n, 3), W (3, 6, 6)
+    scratch."""
     n = rows.shape[0]
     for i in range(n):
         joint_transform(rows[i], q[i], Rs[i], ps[i])
@@ -29,9 +30,9 @@ def crba_core(rows, q, M, IC, Rs, ps):
             for k in range(6):
                 IC[i, r, k] = rows[i, COL_I + 6 * r + k]
     for i in range(n - 1, 0, -1):
-        inertia_to_parent_add(Rs[i], ps[i], IC[i], IC[i - 1])
-    F = np.empty(6)
-    G = np.empty(6)
+        inertia_to_parent_add(Rs[i], ps[i], IC[i], IC[i - 1], W[0], W[1])
+    F = W[2, 0]
+    G = W[2, 1]
     for i in range(n):
         row = rows[i]
         for r in range(6):
@@ -60,7 +61,9 @@ def crba_core(rows, q, M, IC, Rs, ps):
 def crba(rows, q, M):
     """M (n, n) for one configuration (the kernel entry point)."""
     n = rows.shape[0]
-    crba_core(rows, q, M, np.empty((n, 6, 6)), np.empty((n, 3, 3)), np.empty((n, 3)))
+    crba_core(
+        rows, q, M, np.empty((n, 6, 6)), np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((3, 6, 6))
+    )
 
 
 @jit
@@ -70,5 +73,6 @@ def crba_batch(rows, Q, MM):
     IC = np.empty((n, 6, 6))
     Rs = np.empty((n, 3, 3))
     ps = np.empty((n, 3))
+    W = np.empty((3, 6, 6))
     for k in range(N):
-        crba_core(rows, Q[k], MM[k], IC, Rs, ps)
+        crba_core(rows, Q[k], MM[k], IC, Rs, ps, W)

@@ -50,18 +50,18 @@ def friction_torque(row, qd):
 
 
 @jit
-def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps):
+def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, W):
     """One state: τ (n,) and the joint wrenches F (n, 6); Rs (n,3,3), ps (n,3) get the link
-    transforms. Allocation-free apart from a few 6-vectors per call."""
+    transforms; W (7, 6) is scratch. Allocation-free."""
     n = rows.shape[0]
-    v = np.empty(6)
-    a = np.empty(6)
-    vp = base[0:6].copy()
-    ap = base[6:12].copy()
-    g = base[12:15].copy()
-    gi = np.empty(3)
-    tmp = np.empty(6)
-    Iv = np.empty(6)
+    v, a, vp, ap, tmp, Iv, gg = W[0], W[1], W[2], W[3], W[4], W[5], W[6]
+    g = gg[0:3]
+    gi = gg[3:6]
+    for k in range(6):
+        vp[k] = base[k]
+        ap[k] = base[6 + k]
+    for k in range(3):
+        g[k] = base[12 + k]
     for i in range(n):
         row = rows[i]
         R = Rs[i]
@@ -124,7 +124,7 @@ def rnea(rows, q, qd, qdd, base, fext, use_fext, friction, tau):
     F = np.empty((n, 6))
     Rs = np.empty((n, 3, 3))
     ps = np.empty((n, 3))
-    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps)
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, np.empty((7, 6)))
 
 
 @jit
@@ -134,9 +134,10 @@ def rnea_batch(rows, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU):
     F = np.empty((n, 6))
     Rs = np.empty((n, 3, 3))
     ps = np.empty((n, 3))
+    W = np.empty((7, 6))
     for k in range(N):
         rnea_core(
-            rows, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k], F, Rs, ps
+            rows, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k], F, Rs, ps, W
         )
 
 
@@ -144,7 +145,7 @@ def rnea_batch(rows, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU):
 def rnea_details(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, V, A):
     """τ, joint wrenches F (n,6), link transforms and link spatial velocities V and
     accelerations A (n, 6), link coordinates."""
-    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps)
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, np.empty((7, 6)))
     n = rows.shape[0]
     vp = base[0:6].copy()
     ap = base[6:12].copy()

@@ -103,34 +103,50 @@ def mat6_vec_add(Irow, off, v, out):
 
 
 @jit
-def inertia_to_parent_add(R, p, I, out):
-    """out += Xᵀ I X for a 6×6 (spatial inertia or articulated inertia) in child coords."""
-    X = np.zeros((6, 6))
+def inertia_to_parent_add(R, p, I, out, S, T):
+    """out += Xᵀ I X for a symmetric 6×6 (spatial or articulated inertia) in child
+    coordinates, X the motion transform parent → child. S and T are (6, 6) scratch.
+
+    With the blocks of I rotated into parent axes, A' = R I_aa Rᵀ, B' = R I_ab Rᵀ,
+    C' = R I_bb Rᵀ, and P = [p]×:  Xᵀ I X = [[A' + P B'ᵀ - (B' + P C') P, B' + P C'],
+    [(B' + P C')ᵀ, C']].
+    """
+    for b in range(3):
+        br = 0 if b < 2 else 3
+        bc = 0 if b == 0 else 3
+        for r in range(3):
+            for c in range(3):
+                acc = 0.0
+                for k in range(3):
+                    acc += R[r, k] * I[br + k, bc + c]
+                T[r, c] = acc
+        for r in range(3):
+            for c in range(3):
+                acc = 0.0
+                for k in range(3):
+                    acc += T[r, k] * R[c, k]
+                S[br + r, bc + c] = acc
+    p0, p1, p2 = p[0], p[1], p[2]
+    # TR = B' + P C' in T[0:3, 3:6]
+    for c in range(3):
+        x0, x1, x2 = S[3, 3 + c], S[4, 3 + c], S[5, 3 + c]
+        T[0, 3 + c] = S[0, 3 + c] + p1 * x2 - p2 * x1
+        T[1, 3 + c] = S[1, 3 + c] + p2 * x0 - p0 * x2
+        T[2, 3 + c] = S[2, 3 + c] + p0 * x1 - p1 * x0
+    # TL = A' + P B'ᵀ - TR P in T[3:6, 0:3]
+    for c in range(3):
+        y0, y1, y2 = S[c, 3], S[c, 4], S[c, 5]
+        T[3, c] = S[0, c] + p1 * y2 - p2 * y1
+        T[4, c] = S[1, c] + p2 * y0 - p0 * y2
+        T[5, c] = S[2, c] + p0 * y1 - p1 * y0
     for r in range(3):
-        for k in range(3):
-            X[r, k] = R[k, r]
-            X[3 + r, 3 + k] = R[k, r]
-    # lower-left block: -Rᵀ [p]×
-    px = np.zeros((3, 3))
-    px[0, 1], px[0, 2] = -p[2], p[1]
-    px[1, 0], px[1, 2] = p[2], -p[0]
-    px[2, 0], px[2, 1] = -p[1], p[0]
+        z0, z1, z2 = T[r, 3], T[r, 4], T[r, 5]
+        T[3 + r, 0] -= z1 * p2 - z2 * p1
+        T[3 + r, 1] -= z2 * p0 - z0 * p2
+        T[3 + r, 2] -= z0 * p1 - z1 * p0
     for r in range(3):
-        for k in range(3):
-            s = 0.0
-            for m in range(3):
-                s += R[m, r] * px[m, k]
-            X[3 + r, k] = -s
-    IX = np.zeros((6, 6))
-    for r in range(6):
-        for k in range(6):
-            s = 0.0
-            for m in range(6):
-                s += I[r, m] * X[m, k]
-            IX[r, k] = s
-    for r in range(6):
-        for k in range(6):
-            s = 0.0
-            for m in range(6):
-                s += X[m, r] * IX[m, k]
-            out[r, k] += s
+        for c in range(3):
+            out[r, c] += T[3 + r, c]
+            out[r, 3 + c] += T[r, 3 + c]
+            out[3 + c, r] += T[r, 3 + c]
+            out[3 + r, 3 + c] += S[3 + r, 3 + c]
