@@ -19,7 +19,8 @@ from common import per_call, pinocchio_model, report
 from hydroarm.dynamics.aba import aba, aba_batch
 from hydroarm.dynamics.crba import crba
 from hydroarm.dynamics.packing import kernel_rows
-from hydroarm.dynamics.rnea import rnea, rnea_batch
+from hydroarm.dynamics.rnea import BASE_LEN, rnea, rnea_batch
+from hydroarm.hydro.packing import hydro_arrays
 from hydroarm.model.random import random_model
 
 N_BATCH = 1000
@@ -41,8 +42,9 @@ def main() -> None:
         q, qd, qdd = rng.uniform(-1, 1, (3, n))
         Q, QD, QDD = rng.uniform(-1, 1, (3, N_BATCH, n))
         rows = kernel_rows(arm)
-        base = np.zeros(15)
-        base[12:] = [0.0, 0.0, -9.81]
+        hyd = hydro_arrays(arm, None)
+        base = np.zeros(BASE_LEN)
+        base[12:15] = [0.0, 0.0, -9.81]
         fext = np.zeros((n, 6))
         tau, M, a = np.empty(n), np.empty((n, n)), np.empty(n)
         BASE = np.tile(base, (N_BATCH, 1))
@@ -50,19 +52,20 @@ def main() -> None:
         TAU = np.empty((N_BATCH, n))
         pm, pd = pinocchio_model(arm)
         # same numbers first
-        rnea(rows, q, qd, qdd, base, fext, False, False, tau)
+        rnea(rows, q, qd, qdd, base, fext, False, False, hyd, tau)
         assert np.allclose(tau, pin.rnea(pm, pd, q, qd, qdd), atol=1e-9 * max(1, abs(tau).max()))
-        aba(rows, q, qd, tau, base, fext, False, False, a)
+        aba(rows, q, qd, tau, base, fext, False, False, hyd, a)
         crba(rows, q, M)
-        rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, TAU)
-        aba_batch(rows, Q, QD, TAU, BASE, FEXT, False, False, np.empty((N_BATCH, n)))
+        rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, hyd, TAU)
+        aba_batch(rows, Q, QD, TAU, BASE, FEXT, False, False, hyd, np.empty((N_BATCH, n)))
 
-        t_rnea = per_call(lambda: rnea(rows, q, qd, qdd, base, fext, False, False, tau))
+        t_rnea = per_call(lambda: rnea(rows, q, qd, qdd, base, fext, False, False, hyd, tau))
         t_crba = per_call(lambda: crba(rows, q, M))
-        t_aba = per_call(lambda: aba(rows, q, qd, tau, base, fext, False, False, a))
+        t_aba = per_call(lambda: aba(rows, q, qd, tau, base, fext, False, False, hyd, a))
         t_batch = (
             per_call(
-                lambda: rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, TAU), min_time=0.5
+                lambda: rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, hyd, TAU),
+                min_time=0.5,
             )
             / N_BATCH
         )

@@ -15,6 +15,7 @@ from hydroarm.dynamics import (
     mass_matrix,
 )
 from hydroarm.errors import HydroarmError, ModelError
+from hydroarm.hydro import Environment, HydroBreakdown, hydro_breakdown
 from hydroarm.kinematics import com_positions, fk, jacobian, link_poses
 from hydroarm.kinematics.ik import IKSolution, UnreachableError, ik
 from hydroarm.model import Model, load_model
@@ -40,7 +41,10 @@ __all__ = [
     "inverse_dynamics",
     "inverse_dynamics_details",
     "mass_matrix",
+    "Environment",
+    "HydroBreakdown",
     "HydroarmError",
+    "hydro_breakdown",
     "IKSolution",
     "Model",
     "ModelError",

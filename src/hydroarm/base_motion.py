@@ -55,7 +55,9 @@ def _pose(x) -> np.ndarray:
     R = T[:3, :3]
     if not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
         raise InputError("the base pose's rotation is not a proper rotation matrix")
-    return T.copy()
+    T = T.copy()
+    T.setflags(write=False)
+    return T
 
 
 def _state(T: np.ndarray, w, pd, wd, pdd) -> BaseState:
@@ -147,7 +149,11 @@ class ConstantVelocity(ConstantAcceleration):
 def as_base_motion(base) -> BaseMotion:
     """None → FixedBase(); a 4×4 pose → FixedBase(pose); a BaseMotion as it is."""
     if base is None:
-        return FixedBase()
+        return _WORLD
     if isinstance(base, BaseMotion):
         return base
     return FixedBase(base)
+
+
+#: the default base: fixed at the world origin (immutable, shared)
+_WORLD = FixedBase()

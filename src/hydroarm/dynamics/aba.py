@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydroarm.dynamics.packing import COL_ARM, COL_COM, COL_I, COL_MASS, COL_S
-from hydroarm.dynamics.rnea import friction_torque
+from hydroarm.dynamics.rnea import friction_torque, rotate_to_child
 from hydroarm.dynamics.spatial_nb import (
     crf_mul_add,
     crm_mul,
@@ -24,23 +24,33 @@ from hydroarm.dynamics.spatial_nb import (
     mat6_vec_add,
     motion_to_child,
 )
+from hydroarm.hydro.packing import E_ON
+from hydroarm.hydro.wrench_nb import hydro_link_wrench
+
+#: rows of the aba scratch W (…, 6)
+ABA_W = 13
 
 
 @jit
 def aba_core(
-    rows, q, qd, tau, base, fext, use_fext, friction, qdd, Rs, ps, V, C, IA, pA, U, W, W6, du
+    rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd, Rs, ps, V, C, IA, pA, U, W, W6, du
 ):
-    """q̈ (n,) for one state; the other arrays are scratch of shapes (n,3,3), (n,3), (n,6),
-    (n,6), (n,6,6), (n,6), (n,6), W (6, 6), W6 (3, 6, 6), du (n, 2). Allocation-free."""
+    """q̈ (n,) for one state; ``hyd`` the packed fluid (see rnea); the other arrays are scratch
+    of shapes (n,3,3), (n,3), (n,6), (n,6), (n,6,6), (n,6), (n,6), W (ABA_W, 6),
+    W6 (3, 6, 6), du (n, 2). Allocation-free."""
     n = rows.shape[0]
     vp, gg, Iv, pa, ap, a = W[0], W[1], W[2], W[3], W[4], W[5]
-    g = gg[0:3]
-    gi = gg[3:6]
+    uu, fh, HW = W[6], W[7], W[8:12]
+    g, gi = gg[0:3], gg[3:6]
+    u, ui, ud, udi = uu[0:3], uu[3:6], W[12, 0:3], W[12, 3:6]
+    fluid = hyd[5][E_ON] != 0.0
     Ia = W6[0]
     for k in range(6):
         vp[k] = base[k]
     for k in range(3):
         g[k] = base[12 + k]
+        u[k] = base[15 + k]
+        ud[k] = base[18 + k]
     for i in range(n):
         row = rows[i]
         joint_transform(row, q[i], Rs[i], ps[i])
@@ -58,8 +68,7 @@ def aba_core(
             pA[i, r] = 0.0
         mat6_vec_add(row, COL_I, V[i], Iv)
         crf_mul_add(V[i], Iv, pA[i])
-        for k in range(3):
-            gi[k] = R[0, k] * g[0] + R[1, k] * g[1] + R[2, k] * g[2]
+        rotate_to_child(R, g, gi)
         m = row[COL_MASS]
         cx, cy, cz = row[COL_COM], row[COL_COM + 1], row[COL_COM + 2]
         wx, wy, wz = m * gi[0], m * gi[1], m * gi[2]
@@ -72,6 +81,15 @@ def aba_core(
         if use_fext:
             for k in range(6):
                 pA[i, k] -= fext[i, k]
+        if fluid:
+            rotate_to_child(R, u, ui)
+            rotate_to_child(R, ud, udi)
+            hydro_link_wrench(i, V[i], gi, ui, udi, hyd, fh, HW)
+            for k in range(6):
+                pA[i, k] -= fh[k]
+            for k in range(3):
+                u[k] = ui[k]
+                ud[k] = udi[k]
         for k in range(6):
             vp[k] = V[i, k]
         for k in range(3):
@@ -123,7 +141,7 @@ def aba_core(
 @jit
 def aba_workspace(n):
     """The scratch arrays of aba_core, carved out of one allocation."""
-    size = 9 * n + 3 * n + 6 * n * 2 + 36 * n + 6 * n * 2 + 36 + 108 + 2 * n
+    size = 9 * n + 3 * n + 6 * n * 2 + 36 * n + 6 * n * 2 + 6 * ABA_W + 108 + 2 * n
     buf = np.empty(size)
     o = 0
     Rs = buf[o : o + 9 * n].reshape((n, 3, 3))
@@ -140,8 +158,8 @@ def aba_workspace(n):
     o += 6 * n
     U = buf[o : o + 6 * n].reshape((n, 6))
     o += 6 * n
-    W = buf[o : o + 36].reshape((6, 6))
-    o += 36
+    W = buf[o : o + 6 * ABA_W].reshape((ABA_W, 6))
+    o += 6 * ABA_W
     W6 = buf[o : o + 108].reshape((3, 6, 6))
     o += 108
     du = buf[o : o + 2 * n].reshape((n, 2))
@@ -149,16 +167,35 @@ def aba_workspace(n):
 
 
 @jit
-def aba(rows, q, qd, tau, base, fext, use_fext, friction, qdd):
+def aba(rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd):
     """q̈ (n,) for one state (the kernel entry point)."""
     Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(rows.shape[0])
     aba_core(
-        rows, q, qd, tau, base, fext, use_fext, friction, qdd, Rs, ps, V, C, IA, pA, U, W, W6, du
+        rows,
+        q,
+        qd,
+        tau,
+        base,
+        fext,
+        use_fext,
+        friction,
+        hyd,
+        qdd,
+        Rs,
+        ps,
+        V,
+        C,
+        IA,
+        pA,
+        U,
+        W,
+        W6,
+        du,
     )
 
 
 @jit
-def aba_batch(rows, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD):
+def aba_batch(rows, Q, QD, TAU, BASE, FEXT, use_fext, friction, hyd, QDD):
     """q̈ (N, n) for a batch of states."""
     N, n = Q.shape
     Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(n)
@@ -172,6 +209,7 @@ def aba_batch(rows, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD):
             FEXT[k],
             use_fext,
             friction,
+            hyd,
             QDD[k],
             Rs,
             ps,

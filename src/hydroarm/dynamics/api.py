@@ -8,31 +8,82 @@ time ``t`` (s; a scalar, or (N,) for a batch) at which the base motion is read.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from hydroarm.base_motion import BaseMotion, as_base_motion
-from hydroarm.dynamics.packing import kernel_rows
+from hydroarm.base_motion import BaseMotion, FixedBase, as_base_motion
 from hydroarm.model.model import Model
 from hydroarm.validation import InputError, as_configuration
 
 STANDARD_GRAVITY = np.array([0.0, 0.0, -9.81])
+_PRESETS = ("vacuum", "air", "seawater", "freshwater")
+
+
+def as_environment(env):
+    """None (vacuum, standard gravity), an Environment, or a preset name ("seawater", …)."""
+    if env is None:
+        return None
+    from hydroarm.hydro.environment import Environment
+
+    if isinstance(env, str):
+        if env not in _PRESETS:
+            raise InputError(f"env must be an Environment or one of {_PRESETS}, got {env!r}")
+        return getattr(Environment, env)()
+    if not isinstance(env, Environment):
+        raise InputError(
+            f"env must be None, a hydroarm.Environment or a preset name, got {type(env).__name__}"
+        )
+    return env
 
 
 def gravity_of(env) -> np.ndarray:
     """The gravity vector (world, m/s²) of an environment; None is vacuum, standard g."""
     if env is None:
         return STANDARD_GRAVITY
-    if getattr(env, "density", 0.0):
-        raise InputError(
-            "environments with a fluid are not supported by the rigid-body dynamics yet; "
-            "use env=None (vacuum)"
-        )
-    g = np.asarray(getattr(env, "gravity", STANDARD_GRAVITY), dtype=float).reshape(3)
-    if not np.all(np.isfinite(g)):
-        raise InputError(f"gravity must be finite, got {g.tolist()}")
-    return g
+    return np.asarray(env.gravity, dtype=float)
+
+
+def _fluid(model: Model, env):
+    """(kernel rows, hyd tuple) of ``model`` in ``env`` (checked against the model once)."""
+    from hydroarm.hydro.packing import env_key, hydro_arrays, hydro_rows
+
+    if env is not None and env.density:
+
+        def check(mdl: Model) -> bool:
+            env.check_for_model(mdl)
+            return True
+
+        model.derived("hydro.checked." + repr(env_key(env)), check)
+    return hydro_rows(model, env), hydro_arrays(model, env)
+
+
+def _reynolds_limits(model: Model) -> np.ndarray:
+    """(m,) the upper end of each segment's C_d correlation's Reynolds range."""
+    from hydroarm.hydro.drag_coefficient import valid_reynolds_range
+    from hydroarm.model.model import DRAG_KINDS
+
+    P = model.packed
+    lim = [valid_reynolds_range(DRAG_KINDS[int(k)])[1] for k in P.seg_drag_kind]
+    return np.array(lim + [np.inf] * (P.seg_link.shape[0] == 0))
+
+
+def _warn_reynolds(model: Model, hyd) -> None:
+    """One ReynoldsRangeWarning per segment whose correlation was used above its range."""
+    REMAX = hyd[6]
+    limits = model.derived("hydro.re_limits", _reynolds_limits)
+    over = np.flatnonzero(limits < REMAX)
+    if over.size == 0:
+        return
+    from hydroarm.hydro.drag_coefficient import warn_reynolds
+    from hydroarm.model.model import DRAG_KINDS
+
+    P = model.packed
+    for k in over:
+        kind = DRAG_KINDS[int(P.seg_drag_kind[k])]
+        link = model.bodies[min(int(P.seg_link[k]), len(model.bodies) - 1)].name
+        warn_reynolds(kind, float(REMAX[k]), f"segment {k} of link {link!r}", stacklevel=4)
 
 
 def _states(model: Model, names_values: list[tuple[str, object]]):
@@ -67,22 +118,51 @@ def sample_times(t, N: int) -> np.ndarray:
     return ts
 
 
-def base_array(base: BaseMotion, t, N: int, gravity: np.ndarray) -> np.ndarray:
-    """(N, 15) per-sample [v0 (6) | a0 (6) | gravity in vehicle coordinates (3)]."""
+def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
+    """(N, BASE_LEN) per sample: [v0 (6) | a0 (6) | gravity (3) | current (3) | current's
+    world-frame rate (3)], the vectors in vehicle coordinates (see dynamics/rnea.py)."""
+    from hydroarm.dynamics.rnea import BASE_LEN
+
+    gravity = gravity_of(env)
+    current = env is not None and env.density > 0 and env.has_current
+    out = np.empty((N, BASE_LEN))
+    if isinstance(base, FixedBase) and isinstance(t, float | int) and math.isfinite(t):
+        Rt = base.pose[:3, :3].T
+        out[:, :12] = 0.0
+        out[:, 12:15] = Rt @ gravity
+        if current:
+            if env.current_schedule is None:
+                out[:, 15:18] = Rt @ env.current
+                out[:, 18:21] = 0.0
+            else:
+                out[:, 15:18] = Rt @ env.current_velocity(t)
+                out[:, 18:21] = Rt @ env.current_acceleration(t)
+        else:
+            out[:, 15:] = 0.0
+        return out
     ts = sample_times(t, N)
     if not np.all(np.isfinite(ts)):
         raise InputError("t must be finite")
-    out = np.empty((N, 15))
+    if current:
+        U = np.broadcast_to(env.current_velocity(ts), (N, 3))
+        Ud = np.broadcast_to(env.current_acceleration(ts), (N, 3))
+    else:
+        U = Ud = np.zeros((N, 3))
     if not base.moving:
-        st = base.state(0.0)
+        Rt = base.state(0.0).pose[:3, :3].T
         out[:, :12] = 0.0
-        out[:, 12:] = st.pose[:3, :3].T @ gravity
+        out[:, 12:15] = Rt @ gravity
+        out[:, 15:18] = U @ Rt.T
+        out[:, 18:21] = Ud @ Rt.T
         return out
     for k in range(N):
         st = base.state(float(ts[k]))
+        Rt = st.pose[:3, :3].T
         out[k, :6] = st.velocity
         out[k, 6:12] = st.acceleration
-        out[k, 12:] = st.pose[:3, :3].T @ gravity
+        out[k, 12:15] = Rt @ gravity
+        out[k, 15:18] = Rt @ U[k]
+        out[k, 18:21] = Rt @ Ud[k]
     return out
 
 
@@ -104,7 +184,7 @@ def _fext(model: Model, fext, N: int, single: bool) -> tuple[np.ndarray, bool]:
 
 
 def _finish(out: np.ndarray, single: bool) -> np.ndarray:
-    if not np.all(np.isfinite(out)):
+    if not math.isfinite(out.sum()) and not np.isfinite(out).all():
         raise InputError("the dynamics produced a non-finite result (check the model and state)")
     return out[0] if single else out
 
@@ -123,21 +203,23 @@ def inverse_dynamics(
 ) -> np.ndarray:
     """Joint torques τ (n,) or (N, n) (N·m; N for prismatic joints) for the motion q, q̇, q̈.
 
-    ``method``: "rnea" (compiled recursive Newton-Euler) or "lagrange" (the paper's
-    formulation, fixed base only, no ``fext``). ``friction``: include the joints' viscous and
-    Coulomb friction. ``fext``: external wrenches on the links (n, 6) or (N, n, 6), [n; f] in
-    link coordinates about each link's origin.
+    ``env``: None (vacuum), an Environment or a preset name; with a fluid, τ includes added
+    mass, buoyancy, drag and the current (hydro/wrench_nb.py). ``method``: "rnea" (compiled
+    recursive Newton-Euler) or "lagrange" (the paper's formulation: fixed base, no fluid, no
+    ``fext``). ``friction``: include the joints' viscous and Coulomb friction. ``fext``:
+    external wrenches on the links (n, 6) or (N, n, 6), [n; f] in link coordinates about each
+    link's origin.
     """
     (Q, QD, QDD), single = _states(model, [("q", q), ("qd", qd), ("qdd", qdd)])
     N = Q.shape[0]
-    g = gravity_of(env)
+    env = as_environment(env)
     bm = as_base_motion(base)
     if method == "lagrange":
-        if bm.moving or fext is not None:
-            raise InputError("method='lagrange' supports a fixed base and no fext only")
+        if bm.moving or fext is not None or (env is not None and env.density):
+            raise InputError("method='lagrange' supports a fixed base, no fluid and no fext only")
         from hydroarm.dynamics.lagrange import inverse_dynamics_lagrange
 
-        g_vehicle = bm.state(0.0).pose[:3, :3].T @ g
+        g_vehicle = bm.state(0.0).pose[:3, :3].T @ gravity_of(env)
         tau = np.atleast_2d(inverse_dynamics_lagrange(model, Q, QD, QDD, gravity=g_vehicle))
         tau = tau + QDD * model.packed.armature
         if friction:
@@ -147,10 +229,12 @@ def inverse_dynamics(
         raise InputError(f"method must be 'rnea' or 'lagrange', got {method!r}")
     from hydroarm.dynamics.rnea import rnea_batch
 
-    B = base_array(bm, t, N, g)
+    rows, hyd = _fluid(model, env)
+    B = base_array(bm, t, N, env)
     F, use = _fext(model, fext, N, single)
     tau = np.empty((N, model.dof))
-    rnea_batch(kernel_rows(model), Q, QD, QDD, B, F, use, bool(friction), tau)
+    rnea_batch(rows, Q, QD, QDD, B, F, use, bool(friction), hyd, tau)
+    _warn_reynolds(model, hyd)
     return _finish(tau, single)
 
 
@@ -161,33 +245,46 @@ def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
 
 
 def mass_matrix(model: Model, q, env=None, base=None, t=0.0) -> np.ndarray:
-    """Joint-space mass matrix M(q) (n, n) or (N, n, n), armature included (CRBA)."""
-    gravity_of(env)
+    """Joint-space mass matrix M(q) (n, n) or (N, n, n), armature included (CRBA); in a
+    fluid M_RB + M_A, the added mass of the links' strips."""
     (Q,), single = _states(model, [("q", q)])
+    rows, _ = _fluid(model, as_environment(env))
     from hydroarm.dynamics.crba import crba_batch
 
     M = np.empty((Q.shape[0], model.dof, model.dof))
-    crba_batch(kernel_rows(model), Q, M)
+    crba_batch(rows, Q, M)
     return _finish(M, single)
 
 
 def forward_dynamics(
     model: Model, q, qd, tau, env=None, base=None, t=0.0, friction: bool = True, fext=None
 ) -> np.ndarray:
-    """Joint accelerations q̈ (n,) or (N, n) under torques τ (ABA)."""
+    """Joint accelerations q̈ (n,) or (N, n) under torques τ (ABA), in ``env``."""
     (Q, QD, TAU), single = _states(model, [("q", q), ("qd", qd), ("tau", tau)])
     N = Q.shape[0]
     from hydroarm.dynamics.aba import aba_batch
 
-    B = base_array(as_base_motion(base), t, N, gravity_of(env))
+    env = as_environment(env)
+    rows, hyd = _fluid(model, env)
+    B = base_array(as_base_motion(base), t, N, env)
     F, use = _fext(model, fext, N, single)
     qdd = np.empty((N, model.dof))
-    aba_batch(kernel_rows(model), Q, QD, TAU, B, F, use, bool(friction), qdd)
+    aba_batch(rows, Q, QD, TAU, B, F, use, bool(friction), hyd, qdd)
+    _warn_reynolds(model, hyd)
     return _finish(qdd, single)
 
 
+def static_environment(env):
+    """``env`` with still water and no drag: what gravity_torque sees (weight and buoyancy)."""
+    env = as_environment(env)
+    if env is None or not env.density:
+        return env
+    return env.with_(current=(0.0, 0.0, 0.0), current_schedule=None, drag=False)
+
+
 def gravity_torque(model: Model, q, env=None, base=None) -> np.ndarray:
-    """Torques that hold the arm still against gravity, G(q) (n,) or (N, n)."""
+    """Torques that hold the arm still against gravity and, in a fluid, buoyancy: G(q) (n,)
+    or (N, n). The base motion's pose at t = 0 sets the direction of gravity."""
     (Q,), single = _states(model, [("q", q)])
     Z = np.zeros_like(Q)
     bm = as_base_motion(base)
@@ -197,18 +294,27 @@ def gravity_torque(model: Model, q, env=None, base=None) -> np.ndarray:
         Q[0] if single else Q,
         Z[0] if single else Z,
         Z[0] if single else Z,
-        env=env,
+        env=static_environment(env),
         base=pose,
         friction=False,
     )
 
 
 def coriolis_matrix(model: Model, q, qd, env=None) -> np.ndarray:
-    """Coriolis matrix C(q, q̇) (n, n) or (N, n, n), with Ṁ - 2C skew-symmetric."""
-    gravity_of(env)
+    """Coriolis matrix C(q, q̇) (n, n) or (N, n, n), with Ṁ - 2C skew-symmetric: the
+    Christoffel matrix of mass_matrix(model, q, env). In a fluid it holds the added mass's
+    still-water velocity terms (v ×* M_A v); the current's terms are in inverse_dynamics."""
     from hydroarm.dynamics.coriolis import coriolis_matrix_rigid
 
-    return coriolis_matrix_rigid(model, q, qd)
+    env = as_environment(env)
+    I_spatial = None
+    if env is not None and env.density and env.added_mass:
+        from hydroarm.hydro.packing import L_MA
+
+        _, hyd = _fluid(model, env)
+        MA = hyd[0][:, L_MA : L_MA + 36].reshape(model.dof, 6, 6)
+        I_spatial = model.packed.I_spatial + MA
+    return coriolis_matrix_rigid(model, q, qd, I_spatial)
 
 
 @dataclass(frozen=True)
@@ -258,13 +364,13 @@ def inverse_dynamics_details(
     (Q, QD, QDD), single = _states(model, [("q", q), ("qd", qd), ("qdd", qdd)])
     N, n = Q.shape
     bm = as_base_motion(base)
-    g = gravity_of(env)
-    B = base_array(bm, t, N, g)
+    env = as_environment(env)
+    B = base_array(bm, t, N, env)
     F, use = _fext(model, fext, N, single)
     ts = sample_times(t, N)
     from hydroarm.dynamics.rnea import rnea_details
 
-    rows = kernel_rows(model)
+    rows, hyd = _fluid(model, env)
     P = model.packed
     out = {k: [] for k in InverseDynamicsDetails.__dataclass_fields__}
     for k in range(N):
@@ -275,7 +381,7 @@ def inverse_dynamics_details(
         V = np.empty((n, 6))
         A = np.empty((n, 6))
         rnea_details(
-            rows, Q[k], QD[k], QDD[k], B[k], F[k], use, bool(friction), tau, W, Rs, ps, V, A
+            rows, Q[k], QD[k], QDD[k], B[k], F[k], use, bool(friction), hyd, tau, W, Rs, ps, V, A
         )
         pose = bm.state(float(ts[k])).pose
         # world poses of the link frames

@@ -83,7 +83,7 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def rigid_terms(
-    model: Model, q: np.ndarray, qd: np.ndarray
+    model: Model, q: np.ndarray, qd: np.ndarray, I_spatial: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(S, V, I) for batches q, q̇ (N, n), all in base coordinates about the base origin:
 
@@ -93,7 +93,8 @@ def rigid_terms(
     - I (N, n, 6, 6): link spatial inertias I⁰ = Xᵀ I_link X, X = ⁱX₀ = [[Rᵀ, 0], [−Rᵀ p̃, Rᵀ]]
       the motion transform base → link (R, p: the link pose).
 
-    No input checks (callers validate).
+    ``I_spatial`` (n, 6, 6): link-frame inertias to use instead of the rigid ones (e.g. with
+    added mass). No input checks (callers validate).
     """
     F, T = _chain(model, q)
     z, p = F[..., :3, 2], F[..., :3, 3]
@@ -105,19 +106,21 @@ def rigid_terms(
     X[..., :3, :3] = Rt
     X[..., 3:, 3:] = Rt
     X[..., 3:, :3] = -Rt @ _skew(T[..., :3, 3])
-    I = np.swapaxes(X, -1, -2) @ model.packed.I_spatial @ X
+    I_link = model.packed.I_spatial if I_spatial is None else I_spatial
+    I = np.swapaxes(X, -1, -2) @ I_link @ X
     return S, V, I
 
 
-def coriolis_matrix_rigid(model: Model, q, qd) -> np.ndarray:
+def coriolis_matrix_rigid(model: Model, q, qd, I_spatial: np.ndarray | None = None) -> np.ndarray:
     """Rigid-body Coriolis/centrifugal matrix C(q, q̇) (n, n), or (N, n, n) for batches (N, n).
 
     C q̇ is the velocity-product torque (N·m or N per joint), Ṁ − 2C is skew-symmetric and C is
     the Christoffel factorisation (module docstring). Units: kg·m²/s (revolute rows/columns).
-    Hydrodynamic (added-mass) terms are not included.
+    ``I_spatial`` (n, 6, 6) replaces the rigid link inertias: with M_RB + M_A it is the
+    Christoffel matrix of the added-mass-augmented M(q) (the still-water velocity terms).
     """
     qb, qdb, single = _state(model, q, qd)
-    S, V, I = rigid_terms(model, qb, qdb)
+    S, V, I = rigid_terms(model, qb, qdb, I_spatial)
     crm = _crm(V)
     Sd = (crm @ S[..., None])[..., 0]  # Ṡ_k = V_k × S_k
     IV = (I @ V[..., None])[..., 0]

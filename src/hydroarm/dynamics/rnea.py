@@ -38,9 +38,21 @@ from hydroarm.dynamics.spatial_nb import (
     mat6_vec_add,
     motion_to_child,
 )
+from hydroarm.hydro.packing import E_ON
+from hydroarm.hydro.wrench_nb import hydro_link_wrench
 
-#: base array layout: v0 (6) | a0 (6) | gravity in mounting-frame coordinates (3)
-BASE_LEN = 15
+#: base array layout: v0 (6) | a0 (6) | gravity (3) | current (3) | current's rate (3), all
+#: in mounting-frame (vehicle) coordinates; the current's rate is its world-frame derivative
+BASE_LEN = 21
+#: rows of the rnea workspace W (…, 6)
+RNEA_W = 14
+
+
+@jit
+def rotate_to_child(R, x, out):
+    """out = Rᵀ x for 3-vectors (a free vector from the parent's to the child's axes)."""
+    for k in range(3):
+        out[k] = R[0, k] * x[0] + R[1, k] * x[1] + R[2, k] * x[2]
 
 
 @jit
@@ -50,18 +62,23 @@ def friction_torque(row, qd):
 
 
 @jit
-def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, W):
+def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W):
     """One state: τ (n,) and the joint wrenches F (n, 6); Rs (n,3,3), ps (n,3) get the link
-    transforms; W (7, 6) is scratch. Allocation-free."""
+    transforms; ``hyd`` the packed fluid (hydro/packing.py; ENV[E_ON] = 0: none); W
+    (RNEA_W, 6) is scratch. Allocation-free."""
     n = rows.shape[0]
     v, a, vp, ap, tmp, Iv, gg = W[0], W[1], W[2], W[3], W[4], W[5], W[6]
-    g = gg[0:3]
-    gi = gg[3:6]
+    uu, fh, HW = W[7], W[8], W[9:13]
+    g, gi = gg[0:3], gg[3:6]
+    u, ui, ud, udi = uu[0:3], uu[3:6], W[13, 0:3], W[13, 3:6]
+    fluid = hyd[5][E_ON] != 0.0
     for k in range(6):
         vp[k] = base[k]
         ap[k] = base[6 + k]
     for k in range(3):
         g[k] = base[12 + k]
+        u[k] = base[15 + k]
+        ud[k] = base[18 + k]
     for i in range(n):
         row = rows[i]
         R = Rs[i]
@@ -76,9 +93,7 @@ def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, 
         crm_mul(v, row[COL_S : COL_S + 6], tmp)
         for k in range(6):
             a[k] += tmp[k] * qd[i]
-        # gravity in link coordinates: g_i = Rᵀ g_{i-1}
-        for k in range(3):
-            gi[k] = R[0, k] * g[0] + R[1, k] * g[1] + R[2, k] * g[2]
+        rotate_to_child(R, g, gi)
         f = F[i]
         for k in range(6):
             f[k] = 0.0
@@ -98,6 +113,15 @@ def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, 
         if use_fext:
             for k in range(6):
                 f[k] -= fext[i, k]
+        if fluid:
+            rotate_to_child(R, u, ui)
+            rotate_to_child(R, ud, udi)
+            hydro_link_wrench(i, v, gi, ui, udi, hyd, fh, HW)
+            for k in range(6):
+                f[k] -= fh[k]
+            for k in range(3):
+                u[k] = ui[k]
+                ud[k] = udi[k]
         for k in range(6):
             vp[k] = v[k]
             ap[k] = a[k]
@@ -118,34 +142,49 @@ def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, 
 
 
 @jit
-def rnea(rows, q, qd, qdd, base, fext, use_fext, friction, tau):
+def rnea(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau):
     """τ (n,) for one state (the kernel entry point)."""
     n = rows.shape[0]
     F = np.empty((n, 6))
     Rs = np.empty((n, 3, 3))
     ps = np.empty((n, 3))
-    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, np.empty((7, 6)))
+    W = np.empty((RNEA_W, 6))
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W)
 
 
 @jit
-def rnea_batch(rows, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU):
-    """τ (N, n) for a batch of states; BASE (N, 15); FEXT (N, n, 6)."""
+def rnea_batch(rows, Q, QD, QDD, BASE, FEXT, use_fext, friction, hyd, TAU):
+    """τ (N, n) for a batch of states; BASE (N, BASE_LEN); FEXT (N, n, 6)."""
     N, n = Q.shape
     F = np.empty((n, 6))
     Rs = np.empty((n, 3, 3))
     ps = np.empty((n, 3))
-    W = np.empty((7, 6))
+    W = np.empty((RNEA_W, 6))
     for k in range(N):
         rnea_core(
-            rows, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k], F, Rs, ps, W
+            rows,
+            Q[k],
+            QD[k],
+            QDD[k],
+            BASE[k],
+            FEXT[k],
+            use_fext,
+            friction,
+            hyd,
+            TAU[k],
+            F,
+            Rs,
+            ps,
+            W,
         )
 
 
 @jit
-def rnea_details(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, V, A):
+def rnea_details(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, V, A):
     """τ, joint wrenches F (n,6), link transforms and link spatial velocities V and
     accelerations A (n, 6), link coordinates."""
-    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, tau, F, Rs, ps, np.empty((7, 6)))
+    W = np.empty((RNEA_W, 6))
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W)
     n = rows.shape[0]
     vp = base[0:6].copy()
     ap = base[6:12].copy()

@@ -1,0 +1,90 @@
+"""Dynamics with every hydrodynamic effect against Pinocchio's rigid-body calls, side by side.
+
+Run: ``python benchmarks/bench_hydro.py``. The seed arm in seawater at 15 °C with a current of
+(0.3, 0.1, 0) m/s: added mass, buoyancy, strip-theory drag (White C_d, default Gauss points),
+the current's terms. Reported as µs and ratios hydroarm / Pinocchio:
+
+- forward dynamics, the ABA kernel entry point per call with every effect, against pin.aba
+  (rigid; target ≤ 3×);
+- batched inverse dynamics with every effect, N = 1000, per sample against pin.rnea per call
+  (target ≤ 3×);
+- the same kernels in vacuum, to show what the water costs;
+- the public forward_dynamics / inverse_dynamics in water (validation on top).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import hydroarm
+from common import per_call, pinocchio_model, report
+from hydroarm.dynamics.aba import aba
+from hydroarm.dynamics.api import base_array
+from hydroarm.dynamics.rnea import rnea_batch
+from hydroarm.hydro.packing import hydro_arrays, hydro_rows
+
+N_BATCH = 1000
+
+
+def main() -> None:
+    import pinocchio as pin
+
+    arm = hydroarm.load_model("seed")
+    env = hydroarm.Environment.seawater(current=(0.3, 0.1, 0.0))
+    n = arm.dof
+    rng = np.random.default_rng(0)
+    q, qd, tau = rng.uniform(-1, 1, (3, n))
+    Q, QD, QDD = rng.uniform(-1, 1, (3, N_BATCH, n))
+    pm, pd = pinocchio_model(arm)
+    rows_w, hyd_w = hydro_rows(arm, env), hydro_arrays(arm, env)
+    rows_v, hyd_v = hydro_rows(arm, None), hydro_arrays(arm, None)
+    base_w = base_array(hydroarm.FixedBase(), 0.0, 1, env)[0]
+    base_v = base_array(hydroarm.FixedBase(), 0.0, 1, None)[0]
+    BASE_W = np.tile(base_w, (N_BATCH, 1))
+    BASE_V = np.tile(base_v, (N_BATCH, 1))
+    fext = np.zeros((n, 6))
+    FEXT = np.zeros((N_BATCH, n, 6))
+    a = np.empty(n)
+    TAU = np.empty((N_BATCH, n))
+    # compile, and the same numbers as the public functions
+    aba(rows_w, q, qd, tau, base_w, fext, False, True, hyd_w, a)
+    assert np.allclose(a, hydroarm.forward_dynamics(arm, q, qd, tau, env=env), atol=1e-10)
+    rnea_batch(rows_w, Q, QD, QDD, BASE_W, FEXT, False, True, hyd_w, TAU)
+    assert np.allclose(TAU, hydroarm.inverse_dynamics(arm, Q, QD, QDD, env=env), atol=1e-10)
+
+    t_aba_w = per_call(lambda: aba(rows_w, q, qd, tau, base_w, fext, False, True, hyd_w, a))
+    t_aba_v = per_call(lambda: aba(rows_v, q, qd, tau, base_v, fext, False, True, hyd_v, a))
+    t_id_w = (
+        per_call(
+            lambda: rnea_batch(rows_w, Q, QD, QDD, BASE_W, FEXT, False, True, hyd_w, TAU),
+            min_time=0.5,
+        )
+        / N_BATCH
+    )
+    t_id_v = (
+        per_call(
+            lambda: rnea_batch(rows_v, Q, QD, QDD, BASE_V, FEXT, False, True, hyd_v, TAU),
+            min_time=0.5,
+        )
+        / N_BATCH
+    )
+    p_aba = per_call(lambda: pin.aba(pm, pd, q, qd, tau))
+    p_rnea = per_call(lambda: pin.rnea(pm, pd, q, qd, tau))
+    f_fd = per_call(lambda: hydroarm.forward_dynamics(arm, q, qd, tau, env=env))
+    f_id = per_call(lambda: hydroarm.inverse_dynamics(arm, q, qd, tau, env=env))
+    report(
+        "Seed arm in seawater with a current, every hydro effect (µs; ratios hydroarm / pin)",
+        [
+            ("aba kernel, water", t_aba_w * 1e6, "pin.aba", p_aba * 1e6, t_aba_w / p_aba),
+            ("aba kernel, vacuum", t_aba_v * 1e6, "pin.aba", p_aba * 1e6, t_aba_v / p_aba),
+            ("rnea batch/sample, water", t_id_w * 1e6, "pin.rnea", p_rnea * 1e6, t_id_w / p_rnea),
+            ("rnea batch/sample, vacuum", t_id_v * 1e6, "pin.rnea", p_rnea * 1e6, t_id_v / p_rnea),
+            ("forward_dynamics (public)", f_fd * 1e6, "pin.aba", p_aba * 1e6, f_fd / p_aba),
+            ("inverse_dynamics (public)", f_id * 1e6, "pin.rnea", p_rnea * 1e6, f_id / p_rnea),
+        ],
+        ("hydroarm", "µs", "pinocchio", "µs", "÷"),
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,571 @@
+"""The fluid environment: density, viscosity, gravity, a uniform (optionally time-varying)
+current, and switches for the hydrodynamic effects.
+
+An ``Environment`` is immutable and validated when it is built. Presets give the ITTC
+properties of seawater and fresh water (ITTC Recommended Procedures and Guidelines
+7.5-02-01-03 (2011), "Fresh Water and Seawater Properties"), air at 20 °C and vacuum::
+
+    env = Environment.seawater(15, current=(0.5, 0.0, 0.0))
+    env.current_velocity(2.0)       # (3,) world m/s
+
+This module imports NumPy only; the compiled helper ``current_at`` for the kernels lives in
+``hydroarm.hydro.schedule_nb``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hydroarm.validation import InputError
+
+# ITTC 7.5-02-01-03 (2011), Table 3: standard seawater (absolute salinity 35.16504 g/kg) at
+# 0.101325 MPa: temperature (°C), density (kg/m³, rounded to 0.1 as DESIGN §4 quotes them),
+# kinematic viscosity (m²/s). The ITTC table starts at 1 °C.
+_SEAWATER_ITTC = (
+    (1, 1028.1, 1.7926e-06),
+    (2, 1028.0, 1.7341e-06),
+    (3, 1027.9, 1.6787e-06),
+    (4, 1027.8, 1.6262e-06),
+    (5, 1027.7, 1.5762e-06),
+    (6, 1027.6, 1.5288e-06),
+    (7, 1027.5, 1.4836e-06),
+    (8, 1027.3, 1.4406e-06),
+    (9, 1027.2, 1.3995e-06),
+    (10, 1027.0, 1.3604e-06),
+    (11, 1026.8, 1.3230e-06),
+    (12, 1026.6, 1.2873e-06),
+    (13, 1026.4, 1.2532e-06),
+    (14, 1026.2, 1.2205e-06),
+    (15, 1026.0, 1.1892e-06),
+    (16, 1025.8, 1.1592e-06),
+    (17, 1025.6, 1.1304e-06),
+    (18, 1025.3, 1.1028e-06),
+    (19, 1025.1, 1.0763e-06),
+    (20, 1024.8, 1.0508e-06),
+    (21, 1024.5, 1.0263e-06),
+    (22, 1024.3, 1.0027e-06),
+    (23, 1024.0, 9.8002e-07),
+    (24, 1023.7, 9.5818e-07),
+    (25, 1023.4, 9.3713e-07),
+    (26, 1023.1, 9.1683e-07),
+    (27, 1022.8, 8.9726e-07),
+    (28, 1022.4, 8.7837e-07),
+    (29, 1022.1, 8.6014e-07),
+    (30, 1021.8, 8.4253e-07),
+)
+
+# ITTC 7.5-02-01-03 (2011), Table 1: fresh water at 0.101325 MPa. ITTC tabulates the IAPWS-95
+# density and the IAPWS 2008 viscosity; these rows were evaluated from those formulations and
+# agree with the ITTC entries (e.g. 15 °C: 999.1026 kg/m³, 1.1386e-6 m²/s; 20 °C: 998.2072,
+# 1.0034e-6). Density rounded to 0.1 kg/m³.
+_FRESHWATER_ITTC = (
+    (0, 999.8, 1.7920e-06),
+    (1, 999.9, 1.7312e-06),
+    (2, 999.9, 1.6736e-06),
+    (3, 1000.0, 1.6191e-06),
+    (4, 1000.0, 1.5673e-06),
+    (5, 1000.0, 1.5182e-06),
+    (6, 999.9, 1.4716e-06),
+    (7, 999.9, 1.4272e-06),
+    (8, 999.9, 1.3849e-06),
+    (9, 999.8, 1.3447e-06),
+    (10, 999.7, 1.3063e-06),
+    (11, 999.6, 1.2697e-06),
+    (12, 999.5, 1.2347e-06),
+    (13, 999.4, 1.2012e-06),
+    (14, 999.2, 1.1692e-06),
+    (15, 999.1, 1.1386e-06),
+    (16, 998.9, 1.1093e-06),
+    (17, 998.8, 1.0811e-06),
+    (18, 998.6, 1.0542e-06),
+    (19, 998.4, 1.0283e-06),
+    (20, 998.2, 1.0034e-06),
+    (21, 998.0, 9.7950e-07),
+    (22, 997.8, 9.5653e-07),
+    (23, 997.5, 9.3442e-07),
+    (24, 997.3, 9.1315e-07),
+    (25, 997.0, 8.9266e-07),
+    (26, 996.8, 8.7291e-07),
+    (27, 996.5, 8.5388e-07),
+    (28, 996.2, 8.3552e-07),
+    (29, 995.9, 8.1781e-07),
+    (30, 995.6, 8.0071e-07),
+)
+
+AIR_DENSITY = 1.204  # kg/m³, dry air at 20 °C, 101.325 kPa
+AIR_VISCOSITY = 1.516e-5  # m²/s, dry air at 20 °C
+
+_PRESETS = ("vacuum", "air", "seawater", "freshwater")
+_SWITCHES = ("added_mass", "buoyancy", "drag", "munk_moment")
+_REYNOLDS_KINDS = ("white", "cheng", "table")
+
+
+def _ro(a) -> np.ndarray:
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, int | float | np.integer | np.floating) and not isinstance(
+        x, bool | np.bool_
+    )
+
+
+def _water(table, temperature_c, what: str) -> tuple[float, float]:
+    """(density, viscosity) at ``temperature_c`` by linear interpolation in the ITTC table."""
+    t = np.array([r[0] for r in table], dtype=float)
+    if not _is_number(temperature_c) or not math.isfinite(temperature_c):
+        raise InputError(
+            f"{what} temperature_c must be a finite number (°C), got {temperature_c!r}"
+        )
+    T = float(temperature_c)
+    if not t[0] <= T <= t[-1]:
+        raise InputError(
+            f"{what} temperature_c={T:g} °C is outside the ITTC table range "
+            f"[{t[0]:g}, {t[-1]:g}] °C"
+        )
+    rho = float(np.interp(T, t, [r[1] for r in table]))
+    nu = float(np.interp(T, t, [r[2] for r in table]))
+    return rho, nu
+
+
+def _schedule_eval(times: np.ndarray, scale: np.ndarray, t: np.ndarray):
+    """Scale factor and its right-hand time derivative at the times ``t`` (arrays)."""
+    k = times.shape[0]
+    s = np.empty_like(t)
+    ds = np.zeros_like(t)
+    before = t < times[0]
+    after = t >= times[-1]
+    nan = np.isnan(t)
+    s[before] = scale[0]
+    s[after] = scale[-1]
+    s[nan] = np.nan
+    inside = ~(before | after | nan)
+    if k > 1 and inside.any():
+        ti = t[inside]
+        i = np.searchsorted(times, ti, side="right") - 1
+        h = times[i + 1] - times[i]
+        d = scale[i + 1] - scale[i]
+        s[inside] = scale[i] + ((ti - times[i]) / h) * d
+        ds[inside] = d / h
+    return s, ds
+
+
+@dataclass(frozen=True, eq=False)
+class Environment:
+    """The fluid around the arm, in world coordinates (SI).
+
+    ``density`` ρ (kg/m³, 0 = no fluid), ``viscosity`` ν (kinematic, m²/s; 0 is allowed only
+    when no segment uses a Reynolds-dependent C_d, see ``check_for_model``), ``gravity`` (3,)
+    (m/s²), ``current`` (3,) (m/s), ``current_schedule`` an optional ``(times (k,) s,
+    scale (k,))`` table: the current at time t is ``current * scale(t)``, piecewise-linear in
+    t, held constant before the first and after the last time.
+
+    Switches: ``added_mass``, ``buoyancy``, ``drag`` turn the effects on or off;
+    ``munk_moment`` keeps the potential-flow (Munk) couple on oblique bodies, the v_r ×* M_A v_r
+    part of the added-mass Coriolis term; ``munk_moment=False`` drops it (real separated flow
+    shows much less of it).
+
+    Arrays are stored as read-only float copies; equality compares values.
+    """
+
+    density: float = 0.0
+    viscosity: float = 0.0
+    gravity: np.ndarray = field(default_factory=lambda: _ro([0.0, 0.0, -9.81]))
+    current: np.ndarray = field(default_factory=lambda: _ro([0.0, 0.0, 0.0]))
+    current_schedule: tuple[np.ndarray, np.ndarray] | None = None
+    added_mass: bool = True
+    buoyancy: bool = True
+    drag: bool = True
+    munk_moment: bool = True
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        for key in ("density", "viscosity"):
+            v = getattr(self, key)
+            unit = "kg/m³" if key == "density" else "m²/s"
+            if not _is_number(v) or not math.isfinite(v) or v < 0:
+                raise InputError(
+                    f"Environment.{key} must be a finite number >= 0 ({unit}), got {v!r}"
+                )
+            set_(self, key, float(v) + 0.0)  # + 0.0 turns -0.0 into 0.0
+        for key in ("gravity", "current"):
+            set_(self, key, _vec3(getattr(self, key), f"Environment.{key}"))
+        set_(self, "current_schedule", _schedule(self.current_schedule))
+        for key in _SWITCHES:
+            v = getattr(self, key)
+            if not isinstance(v, bool | np.bool_):
+                raise InputError(f"Environment.{key} must be True or False, got {v!r}")
+            set_(self, key, bool(v))
+        if not isinstance(self.name, str):
+            raise InputError(f"Environment.name must be a string, got {self.name!r}")
+
+    # ---------------------------------------------------------------- presets
+    @classmethod
+    def vacuum(cls, **overrides) -> Environment:
+        """No fluid: density 0, viscosity 0 (gravity still acts)."""
+        return cls._preset(dict(density=0.0, viscosity=0.0, name="vacuum"), overrides)
+
+    @classmethod
+    def air(cls, **overrides) -> Environment:
+        """Dry air at 20 °C: ρ = 1.204 kg/m³, ν = 1.516e-5 m²/s."""
+        base = dict(density=AIR_DENSITY, viscosity=AIR_VISCOSITY, name="air 20 C")
+        return cls._preset(base, overrides)
+
+    @classmethod
+    def seawater(cls, temperature_c: float = 15.0, **overrides) -> Environment:
+        """Standard seawater (S_A = 35.16504 g/kg) at ``temperature_c`` in [1, 30] °C, ITTC
+        7.5-02-01-03 (2011) Table 3, linear between the tabulated degrees (15 °C: 1026.0 kg/m³,
+        1.1892e-6 m²/s)."""
+        rho, nu = _water(_SEAWATER_ITTC, temperature_c, "seawater")
+        base = dict(density=rho, viscosity=nu, name=f"seawater {float(temperature_c):g} C")
+        return cls._preset(base, overrides)
+
+    @classmethod
+    def freshwater(cls, temperature_c: float = 15.0, **overrides) -> Environment:
+        """Fresh water at ``temperature_c`` in [0, 30] °C, ITTC 7.5-02-01-03 (2011) Table 1,
+        linear between the tabulated degrees (15 °C: 999.1 kg/m³, 1.1386e-6 m²/s)."""
+        rho, nu = _water(_FRESHWATER_ITTC, temperature_c, "freshwater")
+        base = dict(density=rho, viscosity=nu, name=f"freshwater {float(temperature_c):g} C")
+        return cls._preset(base, overrides)
+
+    @classmethod
+    def _preset(cls, base: dict, overrides: Mapping[str, Any]) -> Environment:
+        _check_field_names(overrides, "preset override")
+        return cls(**{**base, **overrides})
+
+    # ---------------------------------------------------------------- queries
+    @property
+    def has_fluid(self) -> bool:
+        """True when there is a fluid (density > 0)."""
+        return self.density > 0.0
+
+    @property
+    def is_vacuum(self) -> bool:
+        """True when there is no fluid (density 0)."""
+        return self.density == 0.0
+
+    @property
+    def has_current(self) -> bool:
+        """True when the current is not zero at some time (a nonzero ``current`` and, if there
+        is a schedule, a nonzero scale somewhere)."""
+        if not np.any(self.current != 0.0):
+            return False
+        return self.current_schedule is None or bool(np.any(self.current_schedule[1] != 0.0))
+
+    def current_velocity(self, t=0.0) -> np.ndarray:
+        """Current velocity (3,) (world, m/s) at time ``t`` (s); for a 1-D array of times (T,),
+        (T, 3) as ``current_velocities``."""
+        if np.ndim(t) == 1:
+            return self.current_velocities(t)
+        s, _ = self._scale(np.array([_time(t)]))
+        return self.current * s[0] + 0.0
+
+    def current_acceleration(self, t=0.0) -> np.ndarray:
+        """Current acceleration (3,) (world, m/s²) at time ``t`` (s): the slope of the
+        piecewise-linear schedule, the right-hand one at a breakpoint, 0 beyond its ends. For a
+        1-D array of times (T,), (T, 3) as ``current_accelerations``."""
+        if np.ndim(t) == 1:
+            return self.current_accelerations(t)
+        _, ds = self._scale(np.array([_time(t)]))
+        return self.current * ds[0] + 0.0
+
+    def current_velocities(self, times) -> np.ndarray:
+        """Current velocity (T, 3) (world, m/s) at each of the times (T,) (s)."""
+        s, _ = self._scale(_times(times))
+        return s[:, None] * self.current[None, :] + 0.0
+
+    def current_accelerations(self, times) -> np.ndarray:
+        """Current acceleration (T, 3) (world, m/s²) at each of the times (T,) (s)."""
+        _, ds = self._scale(_times(times))
+        return ds[:, None] * self.current[None, :] + 0.0
+
+    def _scale(self, t: np.ndarray):
+        times, scale = schedule_arrays(self)
+        return _schedule_eval(times, scale, t)
+
+    def check_for_model(self, model) -> None:
+        """Raise InputError if this environment cannot evaluate ``model``'s drag: a fluid with
+        viscosity 0 while drag is on and a segment uses a Reynolds-dependent C_d (white, cheng
+        or table). The message names every such link and segment."""
+        if not (self.has_fluid and self.drag and self.viscosity == 0.0):
+            return
+        bad = []
+        bodies = list(model.links)
+        payload = getattr(model, "payload", None)
+        for b_index, body in enumerate(bodies + ([payload] if payload is not None else [])):
+            what = "payload" if b_index >= len(bodies) else "link"
+            for j, seg in enumerate(body.segments):
+                if seg.drag.kind in _REYNOLDS_KINDS:
+                    bad.append(f"{what} {body.name!r} segment {j} ({seg.drag.kind})")
+        if bad:
+            raise InputError(
+                f"environment {self.name or 'custom'!r} has viscosity 0, but the Reynolds-"
+                f"dependent drag of {', '.join(bad)} needs a kinematic viscosity > 0 (m²/s); "
+                "set one, use a constant C_d, or switch drag off"
+            )
+
+    # ---------------------------------------------------------------- copies and files
+    def with_(self, **changes) -> Environment:
+        """A copy with the given fields changed (validated again)."""
+        _check_field_names(changes, "with_")
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain types (floats, lists, bools, str) for a scenario file; ``from_dict`` inverts it.
+        ``current_schedule`` is left out when there is none."""
+        d: dict[str, Any] = {
+            "name": self.name,
+            "density": self.density,
+            "viscosity": self.viscosity,
+            "gravity": [float(x) for x in self.gravity],
+            "current": [float(x) for x in self.current],
+        }
+        if self.current_schedule is not None:
+            times, scale = self.current_schedule
+            d["current_schedule"] = {
+                "times": [float(x) for x in times],
+                "scale": [float(x) for x in scale],
+            }
+        for key in _SWITCHES:
+            d[key] = getattr(self, key)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], source: str = "<dict>") -> Environment:
+        """Build from plain types (e.g. a TOML table). Keys: the fields, or ``preset``
+        ("vacuum", "air", "seawater", "freshwater") with ``temperature_c`` (water presets only)
+        and any fields as overrides. Unknown keys and wrong types raise InputError naming the
+        key and ``source``."""
+        if not isinstance(d, Mapping):
+            raise InputError(f"{source}: an environment must be a table of keys, got {d!r}")
+        fields_ = [f.name for f in dataclasses.fields(cls)]
+        allowed = fields_ + ["preset", "temperature_c"]
+        kwargs: dict[str, Any] = {}
+        for key, value in d.items():
+            if key not in allowed:
+                raise InputError(
+                    f"{source}: unknown environment key {key!r}; allowed: {', '.join(allowed)}"
+                )
+            if key in ("preset", "temperature_c"):
+                continue
+            kwargs[key] = _parse_value(key, value, source)
+        preset = d.get("preset")
+        if preset is not None and preset not in _PRESETS:
+            raise InputError(
+                f"{source}: environment key 'preset' must be one of {', '.join(_PRESETS)}, "
+                f"got {preset!r}"
+            )
+        temperature = d.get("temperature_c")
+        if temperature is not None:
+            if preset not in ("seawater", "freshwater"):
+                raise InputError(
+                    f"{source}: environment key 'temperature_c' needs preset 'seawater' or "
+                    f"'freshwater' (preset is {preset!r})"
+                )
+            if not _is_number(temperature):
+                raise InputError(
+                    f"{source}: environment key 'temperature_c' must be a number (°C), "
+                    f"got {temperature!r}"
+                )
+        try:
+            if preset is None:
+                return cls(**kwargs)
+            if preset in ("seawater", "freshwater"):
+                t = 15.0 if temperature is None else temperature
+                return getattr(cls, preset)(t, **kwargs)
+            return getattr(cls, preset)(**kwargs)
+        except InputError as e:
+            raise InputError(f"{source}: {e}") from None
+
+    # ---------------------------------------------------------------- value semantics
+    def _key(self) -> tuple:
+        sched = None
+        if self.current_schedule is not None:
+            sched = tuple(tuple(float(x) for x in a) for a in self.current_schedule)
+        return (
+            self.density,
+            self.viscosity,
+            tuple(float(x) for x in self.gravity),
+            tuple(float(x) for x in self.current),
+            sched,
+            self.added_mass,
+            self.buoyancy,
+            self.drag,
+            self.munk_moment,
+            self.name,
+        )
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Environment):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+    def __repr__(self) -> str:
+        parts = [repr(self.name)] if self.name else []
+        if self.has_fluid:
+            parts.append(f"rho={self.density:g} kg/m³, nu={self.viscosity:.5g} m²/s")
+        else:
+            parts.append("no fluid")
+        if np.any(self.current != 0.0):
+            cur = ", ".join(f"{x:g}" for x in self.current)
+            sched = "" if self.current_schedule is None else " scheduled"
+            parts.append(f"current=({cur}) m/s{sched}")
+        if not np.array_equal(self.gravity, [0.0, 0.0, -9.81]):
+            parts.append("gravity=(" + ", ".join(f"{x:g}" for x in self.gravity) + ")")
+        off = [k for k in _SWITCHES if not getattr(self, k)]
+        if off:
+            parts.append("off: " + ", ".join(off))
+        return f"Environment({', '.join(parts)})"
+
+
+def schedule_arrays(env: Environment) -> tuple[np.ndarray, np.ndarray]:
+    """The current schedule as contiguous float arrays ``(times (k,), scale (k,))``, k >= 1,
+    for the compiled ``current_at``; no schedule is ``([0.], [1.])`` (a constant current)."""
+    if env.current_schedule is None:
+        return _ro([0.0]), _ro([1.0])
+    times, scale = env.current_schedule
+    return times, scale
+
+
+# -------------------------------------------------------------------- validation helpers
+def _vec3(v, where: str) -> np.ndarray:
+    try:
+        arr = np.array(v, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{where} must be 3 numbers, got {v!r}") from None
+    if arr.shape != (3,):
+        raise InputError(f"{where} must have shape (3,), got shape {arr.shape}: {v!r}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{where} must be finite, got {arr.tolist()}")
+    arr = arr + 0.0
+    arr.setflags(write=False)
+    return arr
+
+
+def _schedule(sched) -> tuple[np.ndarray, np.ndarray] | None:
+    if sched is None:
+        return None
+    where = "Environment.current_schedule"
+    try:
+        n = len(sched)
+    except TypeError:
+        n = -1
+    if n != 2 or isinstance(sched, str | bytes | Mapping):
+        raise InputError(f"{where} must be a pair (times, scale) or None, got {sched!r}")
+    out = []
+    for name, a in zip(("times", "scale"), sched, strict=True):
+        try:
+            arr = np.array(a, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(f"{where} {name} must be numbers, got {a!r}") from None
+        if arr.ndim != 1 or arr.shape[0] < 1:
+            raise InputError(f"{where} {name} must be a 1-D array of length >= 1, got {a!r}")
+        if not np.all(np.isfinite(arr)):
+            raise InputError(f"{where} {name} must be finite, got {arr.tolist()}")
+        arr = arr + 0.0
+        arr.setflags(write=False)
+        out.append(arr)
+    times, scale = out
+    if times.shape != scale.shape:
+        raise InputError(
+            f"{where} times and scale must have the same length, got {times.shape[0]} and "
+            f"{scale.shape[0]}"
+        )
+    steps = np.diff(times)
+    if np.any(steps <= 0):
+        i = int(np.argmax(steps <= 0))
+        raise InputError(
+            f"{where} times must be strictly increasing, got times[{i}]={times[i]:g} and "
+            f"times[{i + 1}]={times[i + 1]:g}"
+        )
+    return times, scale
+
+
+def _check_field_names(changes: Mapping[str, Any], what: str) -> None:
+    names = [f.name for f in dataclasses.fields(Environment)]
+    for key in changes:
+        if key not in names:
+            raise InputError(
+                f"Environment {what}: unknown field {key!r}; fields: {', '.join(names)}"
+            )
+
+
+def _time(t) -> float:
+    if isinstance(t, np.ndarray) and t.ndim == 0:
+        t = t[()]
+    if not _is_number(t) or not math.isfinite(t):
+        raise InputError(f"time t must be a finite number (s), got {t!r}")
+    return float(t)
+
+
+def _times(times) -> np.ndarray:
+    try:
+        arr = np.array(times, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"times must be an array of numbers (s), got {times!r}") from None
+    if arr.ndim != 1:
+        raise InputError(f"times must be 1-D (T,), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError("times must be finite")
+    return arr
+
+
+def _parse_value(key: str, value, source: str):
+    """Check the plain type of one from_dict value and convert it for the constructor."""
+
+    def bad(what: str):
+        return InputError(f"{source}: environment key {key!r} must be {what}, got {value!r}")
+
+    if key in ("density", "viscosity"):
+        if not _is_number(value):
+            raise bad("a number")
+        return value
+    if key in ("gravity", "current"):
+        if not isinstance(value, list | tuple) or len(value) != 3:
+            raise bad("a list of 3 numbers")
+        if not all(_is_number(x) for x in value):
+            raise bad("a list of 3 numbers")
+        return list(value)
+    if key == "current_schedule":
+        if value is None:
+            return None
+        if not isinstance(value, Mapping):
+            raise bad("a table with 'times' and 'scale' lists")
+        for sub in value:
+            if sub not in ("times", "scale"):
+                raise InputError(
+                    f"{source}: unknown key {f'current_schedule.{sub}'!r}; allowed: times, scale"
+                )
+        pair = []
+        for sub in ("times", "scale"):
+            if sub not in value:
+                raise InputError(f"{source}: environment key 'current_schedule.{sub}' is missing")
+            a = value[sub]
+            if not isinstance(a, list | tuple) or not a or not all(_is_number(x) for x in a):
+                raise InputError(
+                    f"{source}: environment key 'current_schedule.{sub}' must be a non-empty "
+                    f"list of numbers, got {a!r}"
+                )
+            pair.append(list(a))
+        return tuple(pair)
+    if key in _SWITCHES:
+        if not isinstance(value, bool):
+            raise bad("true or false")
+        return value
+    if key == "name":
+        if not isinstance(value, str):
+            raise bad("a string")
+        return value
+    raise AssertionError(key)  # pragma: no cover - every field is handled above
