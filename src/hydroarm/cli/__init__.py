@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import NoReturn
 
 from hydroarm.cli import kinematics_cmd, model_cmd, trajectory_cmd  # noqa: F401  (register commands)
+from hydroarm.cli import dynamics_cmd  # noqa: F401
 from hydroarm.cli.core import PROG, HydroarmGroup, cli, emit_json, error_message, json_option
 from hydroarm.cli.model_cmd import model_summary
 
