@@ -358,6 +358,8 @@ def _seed_dict() -> dict:
 
 
 def test_default_quadrature_is_within_half_a_percent_of_200_points():
+    """Checked on the drag part of τ, the only part the quadrature touches (added mass and
+    buoyancy are exact): ‖Δτ‖/‖τ_200‖ of the whole τ is then smaller still."""
     rng = np.random.default_rng(12)
     fine = _with_points(200)
     default = _with_points(DEFAULT_POINTS)

@@ -7,7 +7,8 @@
 - ``SH`` (m, SH_LEN) per segment: start p₀ (3) | unit axis e (3) | length L | diameter D
   | C_d kind (0 white, 1 cheng, 2 constant, 3 table) | constant C_d | table rows [t0, t1)
   | κ(L/D) (1 unless finite-length is on) | axial skin-friction coefficient | lumped (0/1)
-  | Gauss points | first row in QP | L·m'_A (9, kg) | midpoint (3, m);
+  | Gauss points | first row in QP | L·m'_A (9, kg) | midpoint (3, m) | g = D/ν (s/m)
+  | White's constants 6.8 g^-0.89 and 1.96 g^-0.5 (precomputed for the kernel);
 - ``QP`` (Q, 2): Gauss-Legendre points as fractions of the length in [0, 1] and weights
   summing to 1, segment after segment;
 - ``TRE``, ``TCD``: every drag table's Reynolds numbers and C_d, flat;
@@ -32,7 +33,7 @@ from hydroarm.model.model import Model
 
 #: Gauss-Legendre points per strip-theory segment unless the model file says otherwise; chosen
 #: so that ‖τ_N − τ_200‖/‖τ_200‖ ≤ 0.5 % over random seed-arm states (tests/test_hydro_*.py)
-DEFAULT_POINTS = 8
+DEFAULT_POINTS = 6
 
 L_MA, L_MFK, L_RHOV, L_COB, L_S0, L_S1 = 0, 36, 72, 73, 76, 77
 LH_LEN = 78
@@ -52,7 +53,8 @@ LH_LEN = 78
     16,
 )
 S_LMA, S_MID = 17, 26
-SH_LEN = 29
+S_G, S_W1, S_W2 = 29, 30, 31
+SH_LEN = 32
 E_RHO, E_NU, E_DRAG, E_BUOY, E_AM, E_MUNK, E_ON = range(7)
 ENV_LEN = 7
 
@@ -126,6 +128,9 @@ def pack_hydro(model: Model, env) -> tuple:
             mA = strip_mass_per_length(e, 0.5 * D, rho, P.seg_ca[k], P.seg_ca_axial[k])
             r[S_LMA : S_LMA + 9] = (L * mA).ravel()
         r[S_MID : S_MID + 3] = 0.5 * (p0 + p1)
+        if on and env.viscosity > 0 and D > 0:
+            g = D / float(env.viscosity)
+            r[S_G], r[S_W1], r[S_W2] = g, 6.8 * g**-0.89, 1.96 * g**-0.5
     QP = np.concatenate(qp) if qp else np.zeros((1, 2))
     TRE = np.ascontiguousarray(P.table_re, dtype=float)
     TCD = np.ascontiguousarray(P.table_cd, dtype=float)

@@ -42,6 +42,7 @@ from hydroarm.hydro.packing import (
     S_CD,
     S_D,
     S_E,
+    S_G,
     S_KAPPA,
     S_KIND,
     S_L,
@@ -53,6 +54,8 @@ from hydroarm.hydro.packing import (
     S_SKIN,
     S_T0,
     S_T1,
+    S_W1,
+    S_W2,
 )
 
 
@@ -75,6 +78,17 @@ def _mat6_mul(LHi, off, x, out):
         for k in range(6):
             s += LHi[off + 6 * r + k] * x[k]
         out[r] = s
+
+
+@jit
+def white_speed(s, g, w1, w2):
+    """White's (1991) C_d(Re)·s with Re = g s and the per-segment constants w1 = 6.8 g^-0.89,
+    w2 = 1.96 g^-0.5 (hydro/packing.py): 1.18 s + w1 s^0.11 + w2 √s − 0.0004 Re s/(1 + 3.64e-7
+    Re²); the same number as drag_coefficient.cd_speed for kind 0, with one power fewer."""
+    if s == 0.0:
+        return 0.0
+    re = g * s
+    return 1.18 * s + w1 * s**0.11 + w2 * math.sqrt(s) - 0.0004 * re * s / (1.0 + 3.64e-7 * re * re)
 
 
 @jit
@@ -110,7 +124,10 @@ def drag_link(i, v, u, hyd, out):
             ga = gx * ex + gy * ey + gz * ez
             nx, ny, nz = gx - ga * ex, gy - ga * ey, gz - ga * ez
             sp = math.sqrt(nx * nx + ny * ny + nz * nz)
-            c = -cn * wgt * cd_speed(kind, S[S_CD], TRE, TCD, t0, t1, sp, D, nu)
+            if kind == 0 and S[S_G] > 0.0:
+                c = -cn * wgt * white_speed(sp, S[S_G], S[S_W1], S[S_W2])
+            else:
+                c = -cn * wgt * cd_speed(kind, S[S_CD], TRE, TCD, t0, t1, sp, D, nu)
             fx, fy, fz = c * nx, c * ny, c * nz
             if ca != 0.0:
                 fa = -ca * wgt * abs(ga) * ga
