@@ -46,3 +46,51 @@ def test_readme_30_second_example_runs_and_its_comments_hold(tmp_path, monkeypat
     assert "front/elbow-up [0.4636" in out.replace("[ ", "[")
     assert (tmp_path / "seed.urdf").exists()
     np.testing.assert_allclose(namespace["q"][2], [1.0472, 1.5708, -0.5236])
+
+
+def test_dynamics_doc_worked_example():
+    arm = hydroarm.load_model("seed")
+    q, qd, qdd = np.array([0.3, -0.7, 0.5]), np.array([0.5, -0.4, 0.8]), np.array([0.2, 0.1, -0.3])
+    tol = dict(rtol=0, atol=5e-7)
+    np.testing.assert_allclose(
+        hydroarm.inverse_dynamics(arm, q, qd, qdd), [0.131257, 9.418316, 2.828685], **tol
+    )
+    np.testing.assert_allclose(
+        hydroarm.inverse_dynamics(arm, q, qd, qdd, friction=False),
+        [0.006257, 9.538316, 2.688685],
+        **tol,
+    )
+    np.testing.assert_allclose(
+        hydroarm.mass_matrix(arm, q),
+        [[0.426229, 0, 0], [0, 0.587736, 0.168896], [0, 0.168896, 0.070607]],
+        **tol,
+    )
+    np.testing.assert_allclose(hydroarm.gravity_torque(arm, q), [0, 9.594901, 2.692047], **tol)
+    np.testing.assert_allclose(
+        hydroarm.coriolis_matrix(arm, q, qd) @ qd, [-0.078988, -0.064690, 0.000930], **tol
+    )
+    np.testing.assert_allclose(
+        hydroarm.forward_dynamics(arm, q, qd, [1.0, 5.0, 2.0]),
+        [2.238206, -13.159125, 19.680084],
+        **tol,
+    )
+
+
+def test_hydrodynamics_doc_worked_example():
+    import re
+    from pathlib import Path
+
+    arm = hydroarm.load_model("seed")
+    q, qd, qdd = np.array([0.3, -0.7, 0.5]), np.array([0.5, -0.4, 0.8]), np.array([0.2, 0.1, -0.3])
+    parts = hydroarm.hydro_breakdown(arm, q, qd, qdd, hydroarm.Environment.seawater()).as_dict()
+    text = (Path(__file__).resolve().parent.parent / "docs" / "hydrodynamics.md").read_text()
+    rows = dict(re.findall(r"^\| \**(\w+)\** \| (.+) \|$", text, re.M))
+    checked = 0
+    for name, value in parts.items():
+        doc = [float(x.strip("* ").replace("−", "-")) for x in rows[name].split("|")]
+        np.testing.assert_allclose(value, doc, rtol=0, atol=5e-7, err_msg=name)
+        checked += 1
+    assert checked == 10
+    dM = hydroarm.mass_matrix(arm, q, env="seawater") - hydroarm.mass_matrix(arm, q)
+    assert abs(dM[2, 2] - 0.041459) < 5e-7
+    assert abs(dM[2, 2] - 1026.0 * np.pi * 0.03**2 * 0.35**3 / 3) < 1e-12
