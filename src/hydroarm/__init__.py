@@ -30,6 +30,22 @@ def export_urdf(model, path) -> None:
     _export(load_model(model), path)
 
 
+def load_scenario(name_or_path, overrides=None):
+    """A Scenario from a built-in name (``"seed"``) or a scenario ``.toml`` file, with
+    optional ``--set``-style overrides ``["controller.kp=[60,150,80]", ...]``."""
+    from hydroarm.sim.scenario import load_scenario as _load
+
+    return _load(name_or_path, overrides=overrides)
+
+
+def simulate(scenario, progress=None):
+    """Run a scenario (a Scenario, built-in name or file) and return its Result (``.t``,
+    ``.q``, ``.qd``, ``.qdd``, ``.tau``, ``.com_position`` …, ``.save(dir)``, ``.plot(dir)``)."""
+    from hydroarm.sim.simulate import simulate as _simulate
+
+    return _simulate(scenario, progress=progress)
+
+
 __all__ = [
     "BaseMotion",
     "ConstantAcceleration",
@@ -56,6 +72,8 @@ __all__ = [
     "jacobian",
     "link_poses",
     "load_model",
+    "load_scenario",
+    "simulate",
     "trajectory",
     "UnreachableError",
 ]

@@ -368,62 +368,62 @@ def inverse_dynamics_details(
     B = base_array(bm, t, N, env)
     F, use = _fext(model, fext, N, single)
     ts = sample_times(t, N)
-    from hydroarm.dynamics.rnea import rnea_details
+    from hydroarm.dynamics.rnea import rnea_details_batch
 
     rows, hyd = _fluid(model, env)
     P = model.packed
-    out = {k: [] for k in InverseDynamicsDetails.__dataclass_fields__}
-    for k in range(N):
-        tau = np.empty(n)
-        W = np.empty((n, 6))
-        Rs = np.empty((n, 3, 3))
-        ps = np.empty((n, 3))
-        V = np.empty((n, 6))
-        A = np.empty((n, 6))
-        rnea_details(
-            rows, Q[k], QD[k], QDD[k], B[k], F[k], use, bool(friction), hyd, tau, W, Rs, ps, V, A
-        )
-        pose = bm.state(float(ts[k])).pose
-        # world poses of the link frames
-        T = np.empty((n, 4, 4))
-        prev = pose
-        for i in range(n):
-            Ti = np.eye(4)
-            Ti[:3, :3], Ti[:3, 3] = Rs[i], ps[i]
-            T[i] = prev @ Ti
-            prev = T[i]
-        Rw = T[:, :3, :3]
-        c_link = P.com
-        w_l, v_l = V[:, :3], V[:, 3:]
-        al_l, a_l = A[:, :3], A[:, 3:]
-        vc_l = v_l + np.cross(w_l, c_link)
-        ac_l = a_l + np.cross(al_l, c_link) + np.cross(w_l, vc_l)
-        out["com_position"].append(np.einsum("nij,nj->ni", Rw, c_link) + T[:, :3, 3])
-        out["com_velocity"].append(np.einsum("nij,nj->ni", Rw, vc_l))
-        out["com_acceleration"].append(np.einsum("nij,nj->ni", Rw, ac_l))
-        # joint wrenches in world axes about the joint frame origin
-        Wn, Wf = W[:, :3], W[:, 3:]
-        jo_l = -np.einsum("nji,nj->ni", P.B[:, :3, :3], P.B[:, :3, 3])  # joint origin, link coords
-        n_j = Wn - np.cross(jo_l, Wf)
-        out["joint_wrench_world"].append(
-            np.concatenate(
-                [np.einsum("nij,nj->ni", Rw, n_j), np.einsum("nij,nj->ni", Rw, Wf)], axis=1
-            )
-        )
-        # the vehicle feels minus what it exerts on link 1, moved to the vehicle origin
-        R1, p1 = Rs[0], ps[0]
-        f_v = R1 @ Wf[0]
-        n_v = R1 @ Wn[0] + np.cross(p1, f_v)
-        bw = -np.concatenate([n_v, f_v])
-        out["base_wrench"].append(bw)
-        out["base_wrench_world"].append(
-            np.concatenate([pose[:3, :3] @ bw[:3], pose[:3, :3] @ bw[3:]])
-        )
-        out["tau"].append(tau)
-        out["joint_wrench"].append(W)
-        out["link_velocity"].append(V)
-        out["link_acceleration"].append(A)
-    arrays = {k: np.array(v) for k, v in out.items()}
+    tau = np.empty((N, n))
+    W = np.empty((N, n, 6))
+    Rs = np.empty((N, n, 3, 3))
+    ps = np.empty((N, n, 3))
+    V = np.empty((N, n, 6))
+    A = np.empty((N, n, 6))
+    rnea_details_batch(rows, Q, QD, QDD, B, F, use, bool(friction), hyd, tau, W, Rs, ps, V, A)
+    _warn_reynolds(model, hyd)
+    # world poses of the vehicle at each sample, then of the link frames
+    if bm.moving:
+        pose = np.array([bm.state(float(tk)).pose for tk in ts])
+    else:
+        pose = np.broadcast_to(bm.state(0.0).pose, (N, 4, 4))
+    Tl = np.zeros((N, n, 4, 4))
+    Tl[..., :3, :3], Tl[..., :3, 3], Tl[..., 3, 3] = Rs, ps, 1.0
+    T = np.empty((N, n, 4, 4))
+    prev = pose
+    for i in range(n):
+        T[:, i] = prev @ Tl[:, i]
+        prev = T[:, i]
+    Rw = T[..., :3, :3]
+    c_link = P.com
+    w_l, v_l = V[..., :3], V[..., 3:]
+    al_l, a_l = A[..., :3], A[..., 3:]
+    vc_l = v_l + np.cross(w_l, c_link)
+    ac_l = a_l + np.cross(al_l, c_link) + np.cross(w_l, vc_l)
+    out = {
+        "tau": tau,
+        "joint_wrench": W,
+        "link_velocity": V,
+        "link_acceleration": A,
+        "com_position": np.einsum("tnij,nj->tni", Rw, c_link) + T[..., :3, 3],
+        "com_velocity": np.einsum("tnij,tnj->tni", Rw, vc_l),
+        "com_acceleration": np.einsum("tnij,tnj->tni", Rw, ac_l),
+    }
+    # joint wrenches in world axes about the joint frame origin
+    Wn, Wf = W[..., :3], W[..., 3:]
+    jo_l = -np.einsum("nji,nj->ni", P.B[:, :3, :3], P.B[:, :3, 3])  # joint origin, link coords
+    n_j = Wn - np.cross(jo_l, Wf)
+    out["joint_wrench_world"] = np.concatenate(
+        [np.einsum("tnij,tnj->tni", Rw, n_j), np.einsum("tnij,tnj->tni", Rw, Wf)], axis=-1
+    )
+    # the vehicle feels minus what it exerts on link 1, moved to the vehicle origin
+    f_v = np.einsum("tij,tj->ti", Rs[:, 0], Wf[:, 0])
+    n_v = np.einsum("tij,tj->ti", Rs[:, 0], Wn[:, 0]) + np.cross(ps[:, 0], f_v)
+    bw = -np.concatenate([n_v, f_v], axis=-1)
+    out["base_wrench"] = bw
+    Rv = pose[:, :3, :3]
+    out["base_wrench_world"] = np.concatenate(
+        [np.einsum("tij,tj->ti", Rv, bw[:, :3]), np.einsum("tij,tj->ti", Rv, bw[:, 3:])], axis=-1
+    )
+    arrays = out
     for k, v in arrays.items():
         if not np.all(np.isfinite(v)):
             raise InputError(f"the dynamics produced a non-finite {k}")

@@ -201,3 +201,14 @@ def rnea_details(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, 
             A[i, k] += tmp[k] * qd[i]
             vp[k] = V[i, k]
             ap[k] = A[i, k]
+
+
+@jit
+def rnea_details_batch(rows, Q, QD, QDD, BASE, FEXT, use_fext, friction, hyd, TAU, F, Rs, ps, V, A):
+    """rnea_details for a batch: TAU (N, n), F (N, n, 6), Rs (N, n, 3, 3), ps (N, n, 3),
+    V and A (N, n, 6)."""
+    for k in range(Q.shape[0]):
+        rnea_details(
+            rows, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, hyd, TAU[k], F[k],
+            Rs[k], ps[k], V[k], A[k],
+        )  # fmt: skip

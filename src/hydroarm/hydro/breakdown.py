@@ -86,40 +86,30 @@ def _point_wrench(p: np.ndarray, F: np.ndarray) -> np.ndarray:
     return np.concatenate([np.cross(p, F), F], axis=-1)
 
 
-def project(model: Model, T: np.ndarray, f: np.ndarray) -> np.ndarray:
-    """τ (n,) of link wrenches f (n, 6) (link coordinates, about the link origins) given the
-    link poses T (n, 4, 4) in the mounting frame: τ_j = S_jᵀ Σ_{i≥j} f_i, all in the mounting
-    frame (S_j from the joint frames)."""
-    P = model.packed
-    n = P.n
-    R, p = T[:, :3, :3], T[:, :3, 3]
-    # forces to mounting-frame axes about its origin
-    F0 = np.einsum("nij,nj->ni", R, f[:, 3:])
-    N0 = np.einsum("nij,nj->ni", R, f[:, :3]) + np.cross(p, F0)
-    Fc = np.cumsum(F0[::-1], axis=0)[::-1]
-    Nc = np.cumsum(N0[::-1], axis=0)[::-1]
-    # joint axes: z of the joint frame T_i B_i⁻¹
-    tau = np.empty(n)
-    for j in range(n):
-        Binv = np.linalg.inv(P.B[j])
-        Fj = T[j] @ Binv
-        z, o = Fj[:3, 2], Fj[:3, 3]
-        if P.joint_type[j] == PRISMATIC:
-            tau[j] = z @ Fc[j]
-        else:
-            tau[j] = z @ (Nc[j] - np.cross(o, Fc[j]))
-    return tau
+def project(model: Model, F: np.ndarray, T: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """τ (N, n) of link wrenches f (N, n, 6) (link coordinates, about the link origins) given
+    the joint frames F and link poses T (N, n, 4, 4) in the mounting frame:
+    τ_j = S_jᵀ Σ_{i≥j} f_i, all in the mounting frame (S_j from joint j's frame)."""
+    R, p = T[..., :3, :3], T[..., :3, 3]
+    F0 = np.einsum("tnij,tnj->tni", R, f[..., 3:])
+    N0 = np.einsum("tnij,tnj->tni", R, f[..., :3]) + np.cross(p, F0)
+    Fc = np.cumsum(F0[:, ::-1], axis=1)[:, ::-1]
+    Nc = np.cumsum(N0[:, ::-1], axis=1)[:, ::-1]
+    z, o = F[..., :3, 2], F[..., :3, 3]
+    rot = np.einsum("tni,tni->tn", z, Nc - np.cross(o, Fc))
+    lin = np.einsum("tni,tni->tn", z, Fc)
+    return np.where(model.packed.joint_type == PRISMATIC, lin, rot)
 
 
 def drag_wrenches(model: Model, hyd, V: np.ndarray, U: np.ndarray) -> np.ndarray:
-    """Strip-theory drag wrenches (n, 6) on the links (link coordinates) for link twists V
-    (n, 6) and the current U (n, 3) in link coordinates (NumPy; see hydro/wrench_nb.py)."""
+    """Strip-theory drag wrenches (N, n, 6) on the links (link coordinates) for link twists V
+    (N, n, 6) and the current U (N, n, 3) in link coordinates (NumPy; see hydro/wrench_nb.py)."""
     from hydroarm.hydro.drag_coefficient import cd_speed_np
 
     LH, SH, QP, TRE, TCD, ENV = hyd[:6]
     rho, nu = ENV[0], ENV[1]
     P = model.packed
-    out = np.zeros((P.n, 6))
+    out = np.zeros(V.shape[:-1] + (6,))
     for k in range(SH.shape[0]):
         S = SH[k]
         L, D = S[S_L], S[S_D]
@@ -129,30 +119,30 @@ def drag_wrenches(model: Model, hyd, V: np.ndarray, U: np.ndarray) -> np.ndarray
         e = S[S_E : S_E + 3]
         q0, npts = int(S[S_QOFF]), int(S[S_NPTS])
         s, w = QP[q0 : q0 + npts, 0] * L, QP[q0 : q0 + npts, 1]
-        p = S[S_P0 : S_P0 + 3] + s[:, None] * e
-        g = V[i, 3:] - U[i] + np.cross(V[i, :3], p)
+        p = S[S_P0 : S_P0 + 3] + s[:, None] * e  # (k, 3)
+        g = (V[:, i, None, 3:] - U[:, i, None]) + np.cross(V[:, i, None, :3], p)  # (N, k, 3)
         ga = g @ e
-        gn = g - ga[:, None] * e
-        sp = np.linalg.norm(gn, axis=1)
+        gn = g - ga[..., None] * e
+        sp = np.linalg.norm(gn, axis=-1)
         kind = DRAG_KINDS[int(S[S_KIND])]
         t0, t1 = int(S[S_T0]), int(S[S_T1])
         cs = cd_speed_np(kind, sp, D, nu, cd=S[S_CD], table_re=TRE[t0:t1], table_cd=TCD[t0:t1])
-        F = -(0.5 * rho * D * S[S_KAPPA] * L) * (w * cs)[:, None] * gn
-        F -= (0.5 * rho * np.pi * D * S[S_SKIN] * L) * (w * np.abs(ga) * ga)[:, None] * e
-        out[i] += _point_wrench(p, F).sum(axis=0)
+        Fp = -(0.5 * rho * D * S[S_KAPPA] * L) * (w * cs)[..., None] * gn
+        Fp -= (0.5 * rho * np.pi * D * S[S_SKIN] * L) * (w * np.abs(ga) * ga)[..., None] * e
+        out[:, i] += _point_wrench(p, Fp).sum(axis=-2)
     return out
 
 
 def munk_couples(model: Model, hyd, V: np.ndarray, U: np.ndarray) -> np.ndarray:
-    """Σ_segments [w_m × (L m'_A w_m); 0] per link (n, 6): the potential-flow couples."""
+    """Σ_segments [w_m × (L m'_A w_m); 0] per link (N, n, 6): the potential-flow couples."""
     SH = hyd[1]
     P = model.packed
-    out = np.zeros((P.n, 6))
+    out = np.zeros(V.shape[:-1] + (6,))
     for k in range(SH.shape[0]):
         i = int(P.seg_link[k])
         mid = SH[k, S_MID : S_MID + 3]
-        wm = V[i, 3:] - U[i] + np.cross(V[i, :3], mid)
-        out[i, :3] += np.cross(wm, SH[k, S_LMA : S_LMA + 9].reshape(3, 3) @ wm)
+        wm = V[:, i, 3:] - U[:, i] + np.cross(V[:, i, :3], mid)
+        out[:, i, :3] += np.cross(wm, wm @ SH[k, S_LMA : S_LMA + 9].reshape(3, 3).T)
     return out
 
 
@@ -173,7 +163,7 @@ def hydro_breakdown(
         sample_times,
     )
     from hydroarm.dynamics.packing import kernel_rows
-    from hydroarm.dynamics.rnea import rnea_batch, rnea_details
+    from hydroarm.dynamics.rnea import rnea_batch, rnea_details_batch
     from hydroarm.hydro.packing import hydro_arrays
     from hydroarm.kinematics.fk import _chain
 
@@ -211,44 +201,44 @@ def hydro_breakdown(
         MA = LH[:, L_MA : L_MA + 36].reshape(n, 6, 6)
         MFK = LH[:, L_MFK : L_MFK + 36].reshape(n, 6, 6)
         rhoV, cob = LH[:, 72], LH[:, 73:76]
-        _, Tall = _chain(model, Q)
+        Fj, Tall = _chain(model, Q)
         g_w = gravity_of(env)
-        for k in range(N):
-            T = Tall[k]
-            tau_k = np.empty(n)
-            W, Rs, ps = np.empty((n, 6)), np.empty((n, 3, 3)), np.empty((n, 3))
-            V, A = np.empty((n, 6)), np.empty((n, 6))
-            rnea_details(
-                rows, Q[k], QD[k], QDD[k], B[k], fext0[k], False, False, vac, tau_k, W, Rs, ps, V, A
+        tau_k = np.empty((N, n))
+        W, Rs, ps = np.empty((N, n, 6)), np.empty((N, n, 3, 3)), np.empty((N, n, 3))
+        V, A = np.empty((N, n, 6)), np.empty((N, n, 6))
+        rnea_details_batch(rows, Q, QD, QDD, B, fext0, False, False, vac, tau_k, W, Rs, ps, V, A)
+        if bm.moving:
+            Rv = np.array([bm.state(float(tk)).pose[:3, :3] for tk in ts])
+        else:
+            Rv = np.broadcast_to(bm.state(0.0).pose[:3, :3], (N, 3, 3))
+        Rw = np.einsum("tij,tnjk->tnik", Rv, Tall[..., :3, :3])  # link axes in the world
+        G = np.einsum("tnji,j->tni", Rw, g_w)
+        if env.has_current:
+            U = np.einsum("tnji,tj->tni", Rw, np.broadcast_to(env.current_velocity(ts), (N, 3)))
+            Ud = np.einsum(
+                "tnji,tj->tni", Rw, np.broadcast_to(env.current_acceleration(ts), (N, 3))
             )
-            Rv = bm.state(float(ts[k])).pose[:3, :3]
-            Rw = Rv @ T[:, :3, :3]  # link axes in the world
-            to_link = np.swapaxes(Rw, 1, 2)
-            G = to_link @ g_w
-            if env.has_current:
-                U = to_link @ env.current_velocity(float(ts[k]))
-                Ud = to_link @ env.current_acceleration(float(ts[k]))
-            else:
-                U = Ud = np.zeros((n, 3))
-            if env.buoyancy:
-                fb = _point_wrench(cob, -rhoV[:, None] * G)
-                parts["buoyancy"][k] = project(model, T, -fb)
-            vc = np.concatenate([np.zeros((n, 3)), U], axis=1)
-            ac = np.concatenate([np.zeros((n, 3)), Ud], axis=1)
-            Vr = V - vc
-            # v_c × v_r = [0; u × ω]
-            vcxvr = np.concatenate([np.zeros((n, 3)), np.cross(U, V[:, :3])], axis=1)
-            if env.added_mass:
-                parts["added_mass"][k] = project(model, T, np.einsum("nij,nj->ni", MA, A))
-                h = np.einsum("nij,nj->ni", MA, Vr)
-                f_c = _crf(Vr, h) - np.einsum("nij,nj->ni", MA, vcxvr)
-                if not env.munk_moment:
-                    f_c -= munk_couples(model, hyd, V, U)
-                parts["added_mass_coriolis"][k] = project(model, T, f_c)
-            f_fa = -np.einsum("nij,nj->ni", MA + MFK, ac)
-            parts["fluid_acceleration"][k] = project(model, T, f_fa)
-            if env.drag:
-                parts["drag"][k] = project(model, T, -drag_wrenches(model, hyd, V, U))
+        else:
+            U = Ud = np.zeros((N, n, 3))
+        if env.buoyancy:
+            fb = _point_wrench(cob, -rhoV[:, None] * G)
+            parts["buoyancy"] = project(model, Fj, Tall, -fb)
+        zero3 = np.zeros((N, n, 3))
+        vc = np.concatenate([zero3, U], axis=-1)
+        ac = np.concatenate([zero3, Ud], axis=-1)
+        Vr = V - vc
+        vcxvr = np.concatenate([zero3, np.cross(U, V[..., :3])], axis=-1)  # v_c × v_r
+        if env.added_mass:
+            parts["added_mass"] = project(model, Fj, Tall, np.einsum("nij,tnj->tni", MA, A))
+            h = np.einsum("nij,tnj->tni", MA, Vr)
+            f_c = _crf(Vr, h) - np.einsum("nij,tnj->tni", MA, vcxvr)
+            if not env.munk_moment:
+                f_c -= munk_couples(model, hyd, V, U)
+            parts["added_mass_coriolis"] = project(model, Fj, Tall, f_c)
+        f_fa = -np.einsum("nij,tnj->tni", MA + MFK, ac)
+        parts["fluid_acceleration"] = project(model, Fj, Tall, f_fa)
+        if env.drag:
+            parts["drag"] = project(model, Fj, Tall, -drag_wrenches(model, hyd, V, U))
     total = inverse_dynamics(model, Q, QD, QDD, env=env, base=bm, t=t, friction=friction)
     out = {name: (v[0] if single else v) for name, v in parts.items()}
     return HydroBreakdown(**out, total=total[0] if single else total)

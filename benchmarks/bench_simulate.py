@@ -1,0 +1,89 @@
+"""The `seed` scenario's compiled loop against a Python loop over MuJoCo's RK4 ``mj_step``.
+
+Run: ``python benchmarks/bench_simulate.py``. Both integrate the seed arm for 12 s at 1 kHz
+with RK4, a PD law with gravity compensation at every step, in seawater: hydroarm with every
+hydro effect (added mass, buoyancy, strip-theory drag with White's C_d, friction) inside its
+compiled loop; MuJoCo with its ellipsoid fluid model on (density 1026 kg/m³, viscosity of
+seawater), the PD law computed in Python each step and gravity compensation by ``gravcomp``
+(DESIGN.md §7). Reported: seconds per run and the ratio hydroarm / MuJoCo (target ≤ 1.0), and
+`hydroarm simulate` end to end in a fresh process after the first compile (target < 5 s).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import hydroarm
+from common import report
+from mujoco_arm import mjcf
+
+
+def mujoco_run(model, traj, duration: float, dt: float, kp, kd) -> float:
+    import mujoco
+
+    env = hydroarm.Environment.seawater()
+    mm = mujoco.MjModel.from_xml_string(
+        mjcf(model, density=env.density, viscosity=env.density * env.viscosity, dt=dt)
+    )
+    d = mujoco.MjData(mm)
+    steps = round(duration / dt)
+    ref = traj.sample(np.arange(steps) * dt)
+    qr, qdr = ref.q, ref.qd
+    kp, kd = np.asarray(kp, float), np.asarray(kd, float)
+    d.qpos[:] = qr[0]
+    t0 = time.perf_counter()
+    for k in range(steps):
+        d.qfrc_applied[:] = kp * (qr[k] - d.qpos) + kd * (qdr[k] - d.qvel)
+        mujoco.mj_step(mm, d)
+    elapsed = time.perf_counter() - t0
+    assert np.all(np.isfinite(d.qpos))
+    return elapsed
+
+
+def hydroarm_loop(sc) -> float:
+    from hydroarm.sim.simulate import run_fixed_step
+
+    t0 = time.perf_counter()
+    out = run_fixed_step(sc)
+    elapsed = time.perf_counter() - t0
+    assert out[5] == 0
+    return elapsed
+
+
+def end_to_end() -> float:
+    with tempfile.TemporaryDirectory() as d:
+        cmd = [sys.executable, "-m", "hydroarm", "simulate", "--out", d]
+        subprocess.run(cmd, check=True, capture_output=True)  # compile / warm the caches
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True)
+        return time.perf_counter() - t0
+
+
+def main() -> None:
+    sc = hydroarm.load_scenario("seed")
+    hydroarm_loop(sc)  # compile
+    ours = min(hydroarm_loop(sc) for _ in range(3))
+    theirs = min(
+        mujoco_run(sc.model, sc.trajectory, sc.duration, sc.dt, sc.controller.kp, sc.controller.kd)
+        for _ in range(3)
+    )
+    report(
+        "seed scenario, 12 s at 1 kHz, RK4, PD (+ gravity) every step, in seawater (s per run)",
+        [("hydroarm compiled loop", ours, "mujoco mj_step loop", theirs, ours / theirs)],
+        ("hydroarm", "s", "mujoco", "s", "÷"),
+    )
+    e2e = end_to_end()
+    report(
+        "hydroarm simulate, end to end (fresh process, caches warm)",
+        [("hydroarm simulate", e2e, "target", 5.0, e2e / 5.0)],
+        ("command", "s", "", "s", "÷"),
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,140 @@
+"""``hydroarm simulate``: run a scenario, write results and figures, print a summary."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+
+from hydroarm.cli.core import cli, emit_json, json_option
+
+
+class _ProgressBar:
+    """A rich progress bar that appears only once a run has lasted more than ``after`` s."""
+
+    def __init__(self, label: str, enabled: bool, after: float = 1.0):
+        self.label, self.enabled, self.after = label, enabled, after
+        self.t0 = time.perf_counter()
+        self.bar = None
+        self.task = None
+
+    def __call__(self, fraction: float) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            if time.perf_counter() - self.t0 < self.after or fraction >= 1.0:
+                return
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+            self.bar = Progress(
+                TextColumn(self.label),
+                BarColumn(),
+                TextColumn("{task.percentage:>3.0f}%"),
+                TimeRemainingColumn(),
+                console=Console(stderr=True),
+                transient=True,
+            )
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=1.0)
+        self.bar.update(self.task, completed=fraction)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def _print_summary(result, out: Path, files: list[Path]) -> None:
+    from hydroarm.cli.tables import vec
+
+    s = result.summary()
+    click.echo(
+        f"{result.scenario_name}: {result.model_name}, {result.duration:g} s, "
+        f"{result.samples} samples -> {out}"
+    )
+    click.echo(f"tracking error RMS [rad]   {vec(result.tracking_rms, 4)}")
+    click.echo(f"tracking error max [rad]   {vec(result.tracking_max, 4)}")
+    final = s.get("final_error")
+    if final is not None:
+        click.echo(f"final error [rad]          {vec(final, 4)}")
+    limits = result.effort_limits
+    peak = result.peak_tau
+    line = f"peak torque [N·m]          {vec(peak, 4)}"
+    if limits is not None:
+        line += f"  (limits {vec(limits, 4)})"
+    click.echo(line)
+    if result.energy:
+        e = result.energy
+        click.echo(
+            f"energy [J]: start {e['total'][0]:.4g}, end {e['total'][-1]:.4g}, "
+            f"work in {e['work_in'][-1]:.4g}, dissipated {e['dissipated'][-1]:.4g}"
+        )
+    if result.events:
+        click.echo(f"events: {len(result.events)} (first: {result.events[0]['message']})")
+    click.echo(f"wrote {len(files)} files")
+
+
+@cli.command("simulate")
+@click.argument("scenario", required=False, default="seed", metavar="[SCENARIO]")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Output folder (default: the scenario's output.directory, hydroarm-out/<name>).",
+)
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="Override a scenario field, e.g. --set controller.kp=[60,150,80] --set duration=2.",
+)
+@click.option("--no-plots", is_flag=True, help="Write the data files only.")
+@click.option("--svg", is_flag=True, help="Also write the figures as SVG.")
+@json_option
+def simulate_command(
+    scenario: str,
+    out_dir: Path | None,
+    overrides: tuple[str, ...],
+    no_plots: bool,
+    svg: bool,
+    as_json: bool,
+) -> None:
+    """Simulate SCENARIO (a built-in name or a .toml file; default: the built-in `seed`),
+    write the results (CSV, NPZ, summary.json) and figures to --out, and print a summary:
+    tracking error, peak torques, energy.
+
+    A diverging run stops with an error naming the time and the state; what was computed up to
+    then is written all the same.
+    """
+    from hydroarm.sim.scenario import load_scenario
+    from hydroarm.sim.simulate import SimulationError, simulate
+
+    sc = load_scenario(scenario, overrides=list(overrides))
+    out = out_dir if out_dir is not None else Path(sc.output.directory)
+    bar = _ProgressBar(f"simulating {sc.name}", enabled=not as_json)
+    try:
+        result = simulate(sc, progress=bar)
+    except SimulationError as exc:
+        bar.close()
+        if exc.result is not None:
+            exc.result.save(out)
+        raise
+    finally:
+        bar.close()
+    files = result.save(out)
+    if sc.output.plots and not no_plots:
+        files += result.plot(out, svg=svg or sc.output.svg)
+    if as_json:
+        emit_json(
+            {
+                "scenario": sc.name,
+                "out": str(out),
+                "summary": result.summary(),
+                "files": [str(f) for f in files],
+            }
+        )
+        return
+    _print_summary(result, out, files)

@@ -1,0 +1,309 @@
+"""The compiled stepping loop: plant (ABA with every hydro effect), the controller inside the
+loop at its own rate with zero-order hold, joint stops, and divergence checks.
+
+One call advances a chunk of steps k0 … k1-1 from the state in ``x`` (q | q̇, updated in
+place), so the Python driver can show progress, bound memory (the base array holds only the
+chunk's half steps) and stop cleanly. Fixed-step methods: classic RK4 (method 0) and
+semi-implicit (symplectic) Euler, q̇ ← q̇ + dt q̈(q, q̇), q ← q + dt q̇ (method 1).
+
+Controllers (the controller's own model ``crows``/``chyd`` and base array ``CBASE``):
+0 none (τ = 0), 1 PD, 2 PD + G(q_m) (gravity and buoyancy of the controller's model),
+3 computed torque τ = RNEA_c(q_m, q̇_m, q̈_r + Kp e + Kd ė) (friction of the controller's
+model included). e = q_r − q_m with q_m the measured position (encoder quantisation to
+``enc_res`` rad, then additive noise), ė likewise with the measured velocity. Saturation clips
+τ to ±τ_max. Joint stops: beyond a limit, τ_stop = −k (q − q_lim) − d q̇ (d only while moving
+further out), added to the plant's torque at every stage.
+
+Status codes: 0 ran to k1; 1 non-finite state; 2 |q̇| above QD_BLOWUP.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hydroarm.dynamics.aba import aba_core, aba_workspace
+from hydroarm.dynamics.rnea import RNEA_W, rnea_core
+from hydroarm.dynamics.spatial_nb import jit
+
+QD_BLOWUP = 1.0e4  # rad/s: a state this fast has diverged
+EV_LIMIT, EV_SATURATION = 0, 1
+
+
+@jit
+def stop_torque(q, qd, lo, hi, k, d, out):
+    """Joint-stop torques (n,) into ``out``; returns a bitmask-free count of joints in a stop."""
+    inside = 0
+    for i in range(q.shape[0]):
+        t = 0.0
+        if q[i] > hi[i]:
+            t = -k * (q[i] - hi[i])
+            if qd[i] > 0.0:
+                t -= d * qd[i]
+            inside += 1
+        elif q[i] < lo[i]:
+            t = -k * (q[i] - lo[i])
+            if qd[i] < 0.0:
+                t -= d * qd[i]
+            inside += 1
+        out[i] = t
+    return inside
+
+
+@jit
+def run_chunk(
+    rows,
+    hyd,
+    crows,
+    chyd,
+    x,
+    tau_hold,
+    k0,
+    k1,
+    dt,
+    method,
+    control_every,
+    output_every,
+    BASE,
+    CBASE,
+    REF,
+    NOISE,
+    ctrl,
+    kp,
+    kd,
+    tau_max,
+    saturate,
+    enc_res,
+    lim,
+    enforce,
+    OUT_X,
+    OUT_TAU,
+    OUT_STOP,
+    EVENTS,
+    n_events,
+    flags,
+    k_stop,
+    c0,
+):
+    """Advance steps k0 … k1-1 (module docstring). BASE/CBASE (2 (k1-k0) + 1, BASE_LEN) per
+    half step of the chunk (or 1 row: constant); REF (·, 3, n) q_r, q̇_r, q̈_r and NOISE (·, 2, n)
+    per control instant from control index c0 on; OUT_X (·, 2n), OUT_TAU, OUT_STOP (·, n) per
+    output sample (global output index); lim = [lo (n) | hi (n) | k | d]; EVENTS (m, 3)
+    [step, kind, joint], recorded when a joint enters a stop or saturation; flags (2, n) int
+    (in a stop, saturated) carried between chunks; tau_hold (n,) the held torque. Step k_stop
+    (the run's last instant) is controlled and sampled but not integrated. Returns (status,
+    next step, n_events)."""
+    n = rows.shape[0]
+    friction = True
+    Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(n)
+    F = np.empty((n, 6))
+    Rr = np.empty((n, 3, 3))
+    pr = np.empty((n, 3))
+    WR = np.empty((RNEA_W, 6))
+    fext = np.zeros((n, 6))
+    qm = np.empty(n)
+    qdm = np.empty(n)
+    acc = np.empty(n)
+    zeros = np.zeros(n)
+    cb = np.empty(CBASE.shape[1])
+    tq = np.empty(n)
+    ts = np.empty(n)
+    xs = np.empty(2 * n)
+    k1s = np.empty(2 * n)
+    k2s = np.empty(2 * n)
+    k3s = np.empty(2 * n)
+    k4s = np.empty(2 * n)
+    lo = lim[0:n]
+    hi = lim[n : 2 * n]
+    ks = lim[2 * n]
+    ds = lim[2 * n + 1]
+    const_base = BASE.shape[0] == 1
+    const_cbase = CBASE.shape[0] == 1
+    for k in range(k0, k1):
+        h = 2 * (k - k0)
+        b0 = 0 if const_base else h
+        b1 = 0 if const_base else h + 1
+        b2 = 0 if const_base else h + 2
+        q = x[0:n]
+        qd = x[n : 2 * n]
+        # --- controller, at its rate, zero-order hold
+        if k % control_every == 0:
+            cr = k // control_every - c0
+            for i in range(n):
+                qi = q[i]
+                if enc_res[i] > 0.0:
+                    qi = enc_res[i] * math.floor(qi / enc_res[i] + 0.5)
+                qm[i] = qi + NOISE[cr, 0, i]
+                qdm[i] = qd[i] + NOISE[cr, 1, i]
+            cbi = 0 if const_cbase else h
+            if ctrl == 0:
+                for i in range(n):
+                    tau_hold[i] = 0.0
+            elif ctrl == 3:
+                for i in range(n):
+                    acc[i] = (
+                        REF[cr, 2, i]
+                        + kp[i] * (REF[cr, 0, i] - qm[i])
+                        + kd[i] * (REF[cr, 1, i] - qdm[i])
+                    )
+                rnea_core(
+                    crows,
+                    qm,
+                    qdm,
+                    acc,
+                    CBASE[cbi],
+                    fext,
+                    False,
+                    True,
+                    chyd,
+                    tau_hold,
+                    F,
+                    Rr,
+                    pr,
+                    WR,
+                )
+            else:
+                for i in range(n):
+                    tau_hold[i] = kp[i] * (REF[cr, 0, i] - qm[i]) + kd[i] * (REF[cr, 1, i] - qdm[i])
+                if ctrl == 2:
+                    # G(q_m): gravity (and buoyancy) only: no base motion, no current
+                    for j in range(cb.shape[0]):
+                        cb[j] = 0.0
+                    for j in range(12, 15):
+                        cb[j] = CBASE[cbi, j]
+                    rnea_core(
+                        crows, qm, zeros, zeros, cb, fext, False, False, chyd, tq, F, Rr, pr, WR
+                    )
+                    for i in range(n):
+                        tau_hold[i] += tq[i]
+            if saturate:
+                for i in range(n):
+                    sat = 0
+                    if tau_hold[i] > tau_max[i]:
+                        tau_hold[i] = tau_max[i]
+                        sat = 1
+                    elif tau_hold[i] < -tau_max[i]:
+                        tau_hold[i] = -tau_max[i]
+                        sat = 1
+                    if sat == 1 and flags[1, i] == 0 and n_events < EVENTS.shape[0]:
+                        EVENTS[n_events, 0] = k
+                        EVENTS[n_events, 1] = EV_SATURATION
+                        EVENTS[n_events, 2] = i
+                        n_events += 1
+                    flags[1, i] = sat
+        # --- output sample at t_k (state, held torque, stop torque)
+        if enforce:
+            stop_torque(q, qd, lo, hi, ks, ds, ts)
+        else:
+            for i in range(n):
+                ts[i] = 0.0
+        if k % output_every == 0:
+            o = k // output_every
+            for j in range(2 * n):
+                OUT_X[o, j] = x[j]
+            for i in range(n):
+                OUT_TAU[o, i] = tau_hold[i]
+                OUT_STOP[o, i] = ts[i]
+        if k == k_stop:
+            return 0, k, n_events
+        # --- step
+        if method == 1:
+            for i in range(n):
+                tq[i] = tau_hold[i] + ts[i]
+            aba_core(
+                rows,
+                q,
+                qd,
+                tq,
+                BASE[b0],
+                fext,
+                False,
+                friction,
+                hyd,
+                acc,
+                Rs,
+                ps,
+                V,
+                C,
+                IA,
+                pA,
+                U,
+                W,
+                W6,
+                du,
+            )
+            for i in range(n):
+                x[n + i] += dt * acc[i]
+                x[i] += dt * x[n + i]
+        else:
+            for stage in range(4):
+                if stage == 0:
+                    for j in range(2 * n):
+                        xs[j] = x[j]
+                    bb = b0
+                elif stage == 1:
+                    for j in range(2 * n):
+                        xs[j] = x[j] + 0.5 * dt * k1s[j]
+                    bb = b1
+                elif stage == 2:
+                    for j in range(2 * n):
+                        xs[j] = x[j] + 0.5 * dt * k2s[j]
+                    bb = b1
+                else:
+                    for j in range(2 * n):
+                        xs[j] = x[j] + dt * k3s[j]
+                    bb = b2
+                qs = xs[0:n]
+                qds = xs[n : 2 * n]
+                if enforce:
+                    stop_torque(qs, qds, lo, hi, ks, ds, tq)
+                else:
+                    for i in range(n):
+                        tq[i] = 0.0
+                for i in range(n):
+                    tq[i] += tau_hold[i]
+                aba_core(
+                    rows,
+                    qs,
+                    qds,
+                    tq,
+                    BASE[bb],
+                    fext,
+                    False,
+                    friction,
+                    hyd,
+                    acc,
+                    Rs,
+                    ps,
+                    V,
+                    C,
+                    IA,
+                    pA,
+                    U,
+                    W,
+                    W6,
+                    du,
+                )
+                kk = k1s if stage == 0 else (k2s if stage == 1 else (k3s if stage == 2 else k4s))
+                for i in range(n):
+                    kk[i] = qds[i]
+                    kk[n + i] = acc[i]
+            for j in range(2 * n):
+                x[j] += dt / 6.0 * (k1s[j] + 2.0 * k2s[j] + 2.0 * k3s[j] + k4s[j])
+        # --- events and divergence
+        for i in range(n):
+            now = x[i] > hi[i] or x[i] < lo[i]
+            if now and flags[0, i] == 0 and n_events < EVENTS.shape[0]:
+                EVENTS[n_events, 0] = k + 1
+                EVENTS[n_events, 1] = EV_LIMIT
+                EVENTS[n_events, 2] = i
+                n_events += 1
+            flags[0, i] = 1 if now else 0
+        for j in range(2 * n):
+            if not math.isfinite(x[j]):
+                return 1, k + 1, n_events
+        for i in range(n):
+            if abs(x[n + i]) > QD_BLOWUP:
+                return 2, k + 1, n_events
+    return 0, k1, n_events

@@ -1,0 +1,655 @@
+"""``Result``: the time series of one simulation run, its summary, saving and figures.
+
+Time runs along the first axis (T samples), joints along the second (n). Units: s, rad
+(rad/s, rad/s²) for revolute and m (m/s, m/s²) for prismatic joints, N·m / N for joint
+torques and forces, m, m/s, m/s² for centres of mass (world frame), [n; f] in N·m and N for
+wrenches (world axes), J for energies.
+
+``save`` writes CSV tables (one per group, units in the header), ``result.npz`` (every array,
+read back by ``Result.load``) and ``summary.json``; ``plot`` writes the figures (see
+hydroarm.viz.sim_plots). Every file is written atomically: temporary file, then rename.
+matplotlib loads only when ``plot`` runs.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import re
+import tempfile
+import types
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, fields
+from functools import cached_property
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+from hydroarm.fileio import write_atomic
+from hydroarm.hydro.breakdown import EFFECTS
+from hydroarm.validation import InputError
+
+JOINT_TYPES = ("revolute", "prismatic")
+EVENT_KINDS = ("joint_limit", "saturation", "diverged")
+#: per joint type: units of q, q̇, q̈ and of the joint torque / force
+UNITS = {
+    "revolute": {"q": "rad", "qd": "rad/s", "qdd": "rad/s²", "tau": "N·m"},
+    "prismatic": {"q": "m", "qd": "m/s", "qdd": "m/s²", "tau": "N"},
+}
+#: files ``save`` writes, in this order (summary.json last: a complete set ends with it)
+CSV_FILES = (
+    "joints.csv",
+    "torques.csv",
+    "torque_effects.csv",
+    "com.csv",
+    "wrenches.csv",
+    "energy.csv",
+    "events.csv",
+)
+NPZ_FILE = "result.npz"
+SUMMARY_FILE = "summary.json"
+NPZ_FORMAT = "hydroarm.sim.Result/1"
+
+_JOINT_SERIES = ("q", "qd", "qdd", "q_ref", "qd_ref", "qdd_ref", "tau")
+_COM_SERIES = ("com_position", "com_velocity", "com_acceleration")
+_ARRAYS = ("t", *_JOINT_SERIES, *_COM_SERIES, "joint_wrench", "base_wrench")
+_NAME_RE = re.compile(r"^[^,\"\r\n]+$")
+_KEY_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def _to_jsonable(x: Any) -> Any:
+    """json.dumps ``default``: NumPy arrays and scalars as plain lists and numbers."""
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(f"object of type {type(x).__name__} is not JSON data")
+
+
+def _plain(value: Any, name: str) -> Any:
+    """``value`` as plain JSON data (a deep copy, tuples as lists); InputError if it is not."""
+    try:
+        return json.loads(json.dumps(value, default=_to_jsonable))
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{name} must be plain JSON data: {e}") from None
+
+
+def _strict_json(value: Any) -> Any:
+    """``value`` with NumPy types as plain ones and non-finite floats as None (strict JSON)."""
+    if isinstance(value, Mapping):
+        return {str(k): _strict_json(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_strict_json(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _strict_json(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _write_atomic_with(path: Path, write: Callable[[IO[bytes]], None]) -> None:
+    """Stream ``write(file)`` into a temporary file next to ``path``, then rename it to
+    ``path``: a crash or Ctrl-C leaves either the old file or the new one, never a part."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as e:
+        raise OSError(e.errno, f"cannot write {str(path)!r}: {e.strerror}") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        os.replace(tmp, path)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise OSError(e.errno, f"cannot write {str(path)!r}: {e.strerror or e}") from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _csv_table(header: list[str], columns: list[np.ndarray]) -> str:
+    """CSV text: the header row, then one row per sample; floats in their shortest exact
+    form (they parse back to the same numbers)."""
+    table = np.column_stack(columns)
+    lines = [",".join(header)]
+    lines.extend(",".join(map(repr, row)) for row in table.tolist())
+    return "\n".join(lines) + "\n"
+
+
+def _finite_stats(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per column of ``e`` (k, n): rms, max |e| and the row of that max, over the finite
+    entries (NaN, and row -1, for a column with none)."""
+    ok = np.isfinite(e)
+    count = ok.sum(axis=0)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        sq = np.where(ok, e * e, 0.0).sum(axis=0)
+        rms = np.sqrt(sq / count)
+    a = np.where(ok, np.abs(e), -np.inf)
+    if not e.shape[0]:
+        nan = np.full(e.shape[1], np.nan)
+        return nan, nan.copy(), np.full(e.shape[1], -1)
+    row = np.argmax(a, axis=0)
+    mx = a[row, np.arange(e.shape[1])]
+    none = count == 0
+    rms[none], mx[none] = np.nan, np.nan
+    row = np.where(none, -1, row)
+    return rms, mx, row
+
+
+@dataclass(frozen=True, kw_only=True, eq=False, repr=False)
+class Result:
+    """One simulation run; time along the first axis (T samples), n joints. Keyword-only.
+
+    Arrays (stored as read-only float copies):
+
+    - ``t`` (T,) s, strictly increasing;
+    - ``q``, ``qd``, ``qdd`` (T, n): joint position, velocity, acceleration (rad, rad/s,
+      rad/s² for revolute joints; m, m/s, m/s² for prismatic ones); ``q_ref``, ``qd_ref``,
+      ``qdd_ref`` (T, n): the reference trajectory, same units;
+    - ``tau`` (T, n): the applied joint torque / force (N·m / N);
+    - ``tau_effects``: effect name (hydroarm.hydro.breakdown.EFFECTS) → (T, n), may be empty;
+    - ``com_position``, ``com_velocity``, ``com_acceleration`` (T, n, 3): each link's centre of
+      mass in the world frame (m, m/s, m/s²);
+    - ``joint_wrench`` (T, n, 6): [n; f] (N·m, N) link i-1 exerts on link i through joint i,
+      world axes; ``base_wrench`` (T, 6): what the arm exerts on the vehicle, world axes;
+    - ``energy``: name → (T,) J (e.g. kinetic, fluid_kinetic, potential, total, and the
+      cumulative work_in and dissipated), may be empty.
+
+    ``events``: dicts {"time": s, "kind": one of EVENT_KINDS, "joint": 0-based index or None,
+    "message": str} (extra JSON keys kept). ``joint_types``: "revolute" / "prismatic" per
+    joint; ``link_names`` default link1 … linkn. ``meta``: plain JSON data (stored as a copy;
+    NumPy values become lists and numbers); ``meta["effort_limits"]``, if given, is n limits
+    (N·m / N; None or inf: none). ``complete`` is False for a run stopped early (divergence):
+    then the arrays may hold non-finite samples, which the statistics skip, and T may be 0.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    q_ref: np.ndarray
+    qd_ref: np.ndarray
+    qdd_ref: np.ndarray
+    tau: np.ndarray
+    com_position: np.ndarray
+    com_velocity: np.ndarray
+    com_acceleration: np.ndarray
+    joint_wrench: np.ndarray
+    base_wrench: np.ndarray
+    joint_names: tuple[str, ...]
+    joint_types: tuple[str, ...]
+    tau_effects: Mapping[str, np.ndarray] = field(default_factory=dict)
+    energy: Mapping[str, np.ndarray] = field(default_factory=dict)
+    events: tuple[dict[str, Any], ...] = ()
+    model_name: str = ""
+    scenario_name: str = ""
+    link_names: tuple[str, ...] = ()
+    meta: dict[str, Any] = field(default_factory=dict)
+    complete: bool = True
+
+    # -- validation ------------------------------------------------------------------------
+
+    def __post_init__(self) -> None:
+        def put(name: str, value: Any) -> None:
+            object.__setattr__(self, name, value)
+
+        if not isinstance(self.complete, bool | np.bool_):
+            raise InputError(f"complete must be True or False, got {self.complete!r}")
+        put("complete", bool(self.complete))
+        t = self._array("t", self.t, None)
+        if t.ndim != 1 or t.size < int(self.complete):
+            raise InputError(
+                f"t must have shape (T,) with T >= 1 samples (T = 0 only for a partial run), "
+                f"got shape {t.shape}"
+            )
+        if not np.all(np.isfinite(t)):
+            raise InputError(f"t[{int(np.argmin(np.isfinite(t)))}] is not finite")
+        if t.size > 1 and not np.all(np.diff(t) > 0):
+            k = int(np.argmax(np.diff(t) <= 0))
+            raise InputError(
+                f"t must be strictly increasing, but t[{k + 1}] = {t[k + 1]!r} s follows "
+                f"t[{k}] = {t[k]!r} s"
+            )
+        put("t", t)
+        T = t.size
+        if isinstance(self.joint_names, str):
+            raise InputError(f"joint_names must be a tuple of names, got {self.joint_names!r}")
+        put("joint_names", self._names("joint_names", self.joint_names, None, "joint"))
+        n = len(self.joint_names)
+        if n < 1:
+            raise InputError("joint_names must name at least one joint")
+        put("link_names", self._names("link_names", self.link_names, n, "link"))
+        types_ = tuple(self.joint_types)
+        if len(types_) != n or any(j not in JOINT_TYPES for j in types_):
+            raise InputError(
+                f"joint_types must be {n} of {JOINT_TYPES} (one per joint), "
+                f"got {self.joint_types!r}"
+            )
+        put("joint_types", types_)
+
+        shapes = {name: (T, n) for name in _JOINT_SERIES}
+        shapes.update({name: (T, n, 3) for name in _COM_SERIES})
+        shapes.update(joint_wrench=(T, n, 6), base_wrench=(T, 6))
+        for name, shape in shapes.items():
+            put(name, self._array(name, getattr(self, name), shape))
+
+        if not isinstance(self.tau_effects, Mapping):
+            raise InputError(f"tau_effects must be a dict, got {type(self.tau_effects).__name__}")
+        unknown = [k for k in self.tau_effects if k not in EFFECTS]
+        if unknown:
+            raise InputError(
+                f"tau_effects has unknown effect {unknown[0]!r} (tau is the total); "
+                f"effects are {EFFECTS}"
+            )
+        effects = {
+            k: self._array(f'tau_effects["{k}"]', self.tau_effects[k], (T, n))
+            for k in EFFECTS
+            if k in self.tau_effects
+        }
+        put("tau_effects", types.MappingProxyType(effects))
+
+        if not isinstance(self.energy, Mapping):
+            raise InputError(f"energy must be a dict, got {type(self.energy).__name__}")
+        energy = {}
+        for k, v in self.energy.items():
+            if not isinstance(k, str) or not _KEY_RE.match(k):
+                raise InputError(f"energy name {k!r} must be an identifier (letters, digits, _)")
+            energy[k] = self._array(f'energy["{k}"]', v, (T,))
+        put("energy", types.MappingProxyType(energy))
+
+        put("events", tuple(self._event(k, e, n) for k, e in enumerate(self.events)))
+        for name in ("model_name", "scenario_name"):
+            if not isinstance(getattr(self, name), str):
+                raise InputError(f"{name} must be a string, got {getattr(self, name)!r}")
+        if not isinstance(self.meta, Mapping):
+            raise InputError(f"meta must be a dict, got {type(self.meta).__name__}")
+        meta = _plain(dict(self.meta), "meta")
+        put("meta", meta)
+        if "effort_limits" in meta:
+            lim = meta["effort_limits"]
+            ok = isinstance(lim, list) and len(lim) == n
+            ok = ok and all(
+                x is None or (isinstance(x, int | float) and not isinstance(x, bool) and x > 0)
+                for x in lim
+            )
+            if not ok:
+                raise InputError(
+                    f'meta["effort_limits"] must be {n} positive limits (N·m / N; None or inf: '
+                    f"none), got {lim!r}"
+                )
+
+    def _array(self, name: str, value: Any, shape: tuple[int, ...] | None) -> np.ndarray:
+        """``value`` as a read-only float copy of shape ``shape``; finite if complete."""
+        try:
+            arr = np.array(value, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"{name} must be an array of numbers, got {type(value).__name__}"
+            ) from None
+        if shape is not None and arr.shape != shape:
+            raise InputError(
+                f"{name} must have shape {shape} (time first; T = {self.t.size} samples of t, "
+                f"n = {len(self.joint_names)} joints of joint_names), got shape {arr.shape}"
+            )
+        if shape is not None and self.complete and not np.all(np.isfinite(arr)):
+            where = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+            raise InputError(
+                f"{name}[{', '.join(map(str, where))}] is {arr[where]}: a complete result must be "
+                "finite (complete=False for a run stopped by divergence)"
+            )
+        arr.setflags(write=False)
+        return arr
+
+    @staticmethod
+    def _names(name: str, value: Any, n: int | None, stem: str) -> tuple[str, ...]:
+        names = tuple(value) if value else ()
+        if not names and stem == "link":
+            names = tuple(f"link{i + 1}" for i in range(n))
+        if n is not None and len(names) != n:
+            raise InputError(f"{name} must have {n} entries (one per joint), got {len(names)}")
+        for x in names:
+            if not isinstance(x, str) or not _NAME_RE.match(x) or x != x.strip():
+                raise InputError(
+                    f"{name} entry {x!r} must be a non-empty string without commas, quotes, "
+                    "line breaks or surrounding spaces (it names CSV columns)"
+                )
+        if len(set(names)) != len(names):
+            raise InputError(f"{name} must be unique, got {names!r}")
+        return names
+
+    @staticmethod
+    def _event(k: int, event: Any, n: int) -> dict[str, Any]:
+        where = f"events[{k}]"
+        if not isinstance(event, Mapping):
+            raise InputError(f"{where} must be a dict, got {type(event).__name__}")
+        missing = [key for key in ("time", "kind", "joint", "message") if key not in event]
+        if missing:
+            raise InputError(f"{where} lacks {', '.join(missing)}")
+        ev = _plain(dict(event), where)
+        time, kind, joint, message = ev["time"], ev["kind"], ev["joint"], ev["message"]
+        if not isinstance(time, int | float) or isinstance(time, bool) or not math.isfinite(time):
+            raise InputError(f'{where}["time"] must be a finite number of seconds, got {time!r}')
+        if kind not in EVENT_KINDS:
+            raise InputError(f'{where}["kind"] must be one of {EVENT_KINDS}, got {kind!r}')
+        if joint is not None and (
+            not isinstance(joint, int) or isinstance(joint, bool) or not 0 <= joint < n
+        ):
+            raise InputError(
+                f'{where}["joint"] must be None or a joint index 0…{n - 1}, got {joint!r}'
+            )
+        if not isinstance(message, str):
+            raise InputError(f'{where}["message"] must be a string, got {message!r}')
+        rest = {key: v for key, v in ev.items() if key not in ("time", "kind", "joint", "message")}
+        return {"time": float(time), "kind": kind, "joint": joint, "message": message, **rest}
+
+    # -- basic protocol --------------------------------------------------------------------
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Result):
+            return NotImplemented
+        for f in fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if isinstance(a, np.ndarray):
+                if not np.array_equal(a, b, equal_nan=True):
+                    return False
+            elif isinstance(a, Mapping) and f.name in ("tau_effects", "energy"):
+                if list(a) != list(b) or not all(
+                    np.array_equal(a[k], b[k], equal_nan=True) for k in a
+                ):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        label = "/".join(x for x in (self.model_name, self.scenario_name) if x) or "run"
+        state = "complete" if self.complete else "partial"
+        return (
+            f"<Result {label}: {self.n} joints, {self.samples} samples, "
+            f"{self._span()}, {state}, {len(self.events)} events>"
+        )
+
+    # -- sizes and units -------------------------------------------------------------------
+
+    @property
+    def samples(self) -> int:
+        """T, the number of samples."""
+        return int(self.t.size)
+
+    @property
+    def n(self) -> int:
+        """The number of joints."""
+        return int(self.q.shape[1])
+
+    @property
+    def duration(self) -> float:
+        """t[-1] − t[0] (s; 0 without samples)."""
+        return float(self.t[-1] - self.t[0]) if self.samples else 0.0
+
+    def _span(self) -> str:
+        return f"t = {self.t[0]:g}…{self.t[-1]:g} s" if self.samples else "no samples"
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """Position unit per joint: "rad" (revolute) or "m" (prismatic)."""
+        return self.quantity_units("q")
+
+    def quantity_units(self, quantity: str) -> tuple[str, ...]:
+        """Unit per joint of ``quantity``: "q", "qd", "qdd" (also the *_ref ones) or "tau"."""
+        key = quantity.removesuffix("_ref")
+        if key not in ("q", "qd", "qdd", "tau"):
+            raise InputError(f"quantity must be q, qd, qdd (or *_ref) or tau, got {quantity!r}")
+        return tuple(UNITS[j][key] for j in self.joint_types)
+
+    @property
+    def effort_limits(self) -> np.ndarray | None:
+        """(n,) meta["effort_limits"] (N·m / N; inf: none), or None if not given."""
+        lim = self.meta.get("effort_limits")
+        if lim is None:
+            return None
+        return np.array([np.inf if x is None else float(x) for x in lim])
+
+    # -- derived quantities ----------------------------------------------------------------
+
+    @cached_property
+    def tracking_error(self) -> np.ndarray:
+        """(T, n) q − q_ref (rad / m)."""
+        e = self.q - self.q_ref
+        e.setflags(write=False)
+        return e
+
+    @cached_property
+    def _tracking(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return _finite_stats(self.tracking_error)
+
+    @property
+    def tracking_rms(self) -> np.ndarray:
+        """(n,) root mean square of the tracking error over all (finite) samples (rad / m)."""
+        return self._tracking[0].copy()
+
+    @property
+    def tracking_max(self) -> np.ndarray:
+        """(n,) largest |tracking error| over all (finite) samples (rad / m)."""
+        return self._tracking[1].copy()
+
+    def tracking_stats(self, t_from: float | None = None, t_to: float | None = None) -> dict:
+        """Tracking error over the samples with t_from <= t <= t_to (s; None: the ends):
+        {"t_from", "t_to", "samples", "rms" (n,), "max" (n,)} (rad / m)."""
+        if not self.samples:
+            raise InputError("no tracking statistics: the run has no samples")
+        lo = float(self.t[0]) if t_from is None else float(t_from)
+        hi = float(self.t[-1]) if t_to is None else float(t_to)
+        if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+            raise InputError(f"tracking window [{t_from}, {t_to}] s must be finite and ordered")
+        mask = (self.t >= lo) & (self.t <= hi)
+        if not mask.any():
+            raise InputError(
+                f"no sample in the tracking window [{lo:g}, {hi:g}] s "
+                f"(samples run {self.t[0]:g}…{self.t[-1]:g} s)"
+            )
+        rms, mx, _ = _finite_stats(self.tracking_error[mask])
+        return {"t_from": lo, "t_to": hi, "samples": int(mask.sum()), "rms": rms, "max": mx}
+
+    @cached_property
+    def _peak(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return _finite_stats(self.tau)
+
+    @property
+    def peak_tau(self) -> np.ndarray:
+        """(n,) largest |τ| applied over all (finite) samples (N·m / N)."""
+        return self._peak[1].copy()
+
+    def summary(self) -> dict[str, Any]:
+        """The run in numbers, as plain strict-JSON data (non-finite numbers as None): per
+        joint tracking rms/max and final error (rad / m), peak |τ| and its share of the
+        effort limit (if meta has them), energy numbers (J) when recorded, event counts."""
+        trms, tmax, trow = self._tracking
+        _, pmax, prow = self._peak
+        limits = self.effort_limits
+        final = self.tracking_error[-1] if self.samples else np.full(self.n, np.nan)
+        joints: dict[str, Any] = {}
+        for j, name in enumerate(self.joint_names):
+            u = UNITS[self.joint_types[j]]
+            entry: dict[str, Any] = {
+                "type": self.joint_types[j],
+                "unit": u["q"],
+                "tracking_rms": float(trms[j]),
+                "tracking_max": float(tmax[j]),
+                "tracking_max_time_s": float(self.t[trow[j]]) if trow[j] >= 0 else None,
+                "final_error": float(final[j]),
+                "torque_unit": u["tau"],
+                "peak_tau": float(pmax[j]),
+                "peak_tau_time_s": float(self.t[prow[j]]) if prow[j] >= 0 else None,
+            }
+            if limits is not None:
+                lim = float(limits[j])
+                entry["effort_limit"] = lim
+                entry["peak_tau_fraction_of_limit"] = (
+                    float(pmax[j] / lim) if math.isfinite(lim) else None
+                )
+                entry["within_effort_limit"] = bool(pmax[j] <= lim * (1 + 1e-9))
+            joints[name] = entry
+        kinds = [e["kind"] for e in self.events]
+        out: dict[str, Any] = {
+            "model": self.model_name,
+            "scenario": self.scenario_name,
+            "complete": self.complete,
+            "samples": self.samples,
+            "t_start_s": float(self.t[0]) if self.samples else None,
+            "t_end_s": float(self.t[-1]) if self.samples else None,
+            "duration_s": self.duration,
+            "joints": joints,
+            "events": {
+                "count": len(self.events),
+                "by_kind": {k: kinds.count(k) for k in EVENT_KINDS if k in kinds},
+            },
+        }
+        if self.energy:
+            out["energy"] = self._energy_summary()
+        return _strict_json(out)
+
+    def _energy_summary(self) -> dict[str, Any]:
+        """Energy numbers (J): start/end/change of each series, the totals, and the balance
+        residual ΔE_total − Δwork_in + Δdissipated when all three are recorded."""
+
+        def ends(x: np.ndarray) -> tuple[float, float]:
+            ok = np.flatnonzero(np.isfinite(x))
+            return (float(x[ok[0]]), float(x[ok[-1]])) if ok.size else (math.nan, math.nan)
+
+        e = self.energy
+        out: dict[str, Any] = {"unit": "J"}
+        if "total" in e:
+            a, b = ends(e["total"])
+            out.update(total_start=a, total_end=b, total_change=b - a)
+        for k in ("work_in", "dissipated"):
+            if k in e:
+                a, b = ends(e[k])
+                out[k] = b - a
+        if all(k in e for k in ("total", "work_in", "dissipated")):
+            out["balance_residual"] = out["total_change"] - out["work_in"] + out["dissipated"]
+        out["series"] = {k: dict(zip(("start", "end"), ends(v), strict=True)) for k, v in e.items()}
+        return out
+
+    # -- saving and loading ----------------------------------------------------------------
+
+    def csv_tables(self) -> dict[str, str]:
+        """{file name: CSV text} of the CSV files ``save`` writes (units in the headers)."""
+        names, links = self.joint_names, self.link_names
+        t_col = ["t [s]"]
+        tables: dict[str, str] = {}
+
+        header, cols = list(t_col), [self.t]
+        for s in _JOINT_SERIES[:-1]:
+            header += [f"{s} {j} [{u}]" for j, u in zip(names, self.quantity_units(s), strict=True)]
+            cols.append(getattr(self, s))
+        tables["joints.csv"] = _csv_table(header, cols)
+
+        tau_units = self.quantity_units("tau")
+        header = t_col + [f"tau {j} [{u}]" for j, u in zip(names, tau_units, strict=True)]
+        tables["torques.csv"] = _csv_table(header, [self.t, self.tau])
+
+        header, cols = list(t_col), [self.t]
+        for k, v in self.tau_effects.items():
+            header += [f"{k} {j} [{u}]" for j, u in zip(names, tau_units, strict=True)]
+            cols.append(v)
+        tables["torque_effects.csv"] = _csv_table(header, cols)
+
+        header, cols = list(t_col), [self.t]
+        for s, u in zip(_COM_SERIES, ("m", "m/s", "m/s²"), strict=True):
+            q = s.removeprefix("com_")
+            header += [f"com_{q}_{c} {link} [{u}]" for link in links for c in "xyz"]
+            cols.append(getattr(self, s).reshape(self.samples, 3 * self.n))
+        tables["com.csv"] = _csv_table(header, cols)
+
+        parts = [f"n_{c}" for c in "xyz"] + [f"f_{c}" for c in "xyz"]
+        wunits = ["N·m"] * 3 + ["N"] * 3
+        header = list(t_col)
+        for j in names:
+            header += [f"{p} {j} [{u}]" for p, u in zip(parts, wunits, strict=True)]
+        header += [f"{p} base [{u}]" for p, u in zip(parts, wunits, strict=True)]
+        cols = [self.t, self.joint_wrench.reshape(self.samples, 6 * self.n), self.base_wrench]
+        tables["wrenches.csv"] = _csv_table(header, cols)
+
+        header = t_col + [f"{k} [J]" for k in self.energy]
+        tables["energy.csv"] = _csv_table(header, [self.t, *self.energy.values()])
+
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["time [s]", "kind", "joint_index", "joint", "message"])
+        for e in self.events:
+            j = e["joint"]
+            jname = "" if j is None else names[j]
+            w.writerow([repr(e["time"]), e["kind"], "" if j is None else j, jname, e["message"]])
+        tables["events.csv"] = buf.getvalue()
+        return tables
+
+    def _npz_arrays(self) -> dict[str, np.ndarray]:
+        arrays: dict[str, np.ndarray] = {"format": np.array(NPZ_FORMAT)}
+        arrays.update({name: getattr(self, name) for name in _ARRAYS})
+        arrays["tau_effect_names"] = np.array(list(self.tau_effects), dtype=str)
+        arrays.update({f"tau_effects.{k}": v for k, v in self.tau_effects.items()})
+        arrays["energy_names"] = np.array(list(self.energy), dtype=str)
+        arrays.update({f"energy.{k}": v for k, v in self.energy.items()})
+        for name in ("joint_names", "joint_types", "link_names"):
+            arrays[name] = np.array(getattr(self, name), dtype=str)
+        arrays["model_name"] = np.array(self.model_name)
+        arrays["scenario_name"] = np.array(self.scenario_name)
+        arrays["complete"] = np.array(self.complete)
+        arrays["events_json"] = np.array(json.dumps(list(self.events)))
+        arrays["meta_json"] = np.array(json.dumps(self.meta))
+        return arrays
+
+    def save(self, directory: str | os.PathLike) -> list[Path]:
+        """Write the run to ``directory`` (created if needed): the CSV tables (CSV_FILES; an
+        empty group has the t column only), ``result.npz`` and ``summary.json`` (last).
+        Every file is written atomically. Returns the written paths."""
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        written: list[Path] = []
+        for name, text in self.csv_tables().items():
+            write_atomic(out / name, text)
+            written.append(out / name)
+        arrays = self._npz_arrays()
+        _write_atomic_with(out / NPZ_FILE, lambda f: np.savez(f, **arrays))
+        written.append(out / NPZ_FILE)
+        text = json.dumps(self.summary(), indent=2, ensure_ascii=False, allow_nan=False)
+        write_atomic(out / SUMMARY_FILE, text + "\n")
+        written.append(out / SUMMARY_FILE)
+        return written
+
+    @classmethod
+    def load(cls, directory: str | os.PathLike) -> Result:
+        """The Result saved in ``directory`` (or the .npz file itself), from result.npz."""
+        path = Path(directory)
+        if path.is_dir():
+            path = path / NPZ_FILE
+        with np.load(path, allow_pickle=False) as d:
+            if "format" not in d.files or str(d["format"]) != NPZ_FORMAT:
+                raise InputError(f"{str(path)!r} is not a saved hydroarm Result ({NPZ_FORMAT})")
+            kw: dict[str, Any] = {name: d[name] for name in _ARRAYS}
+            kw["tau_effects"] = {k: d[f"tau_effects.{k}"] for k in d["tau_effect_names"].tolist()}
+            kw["energy"] = {k: d[f"energy.{k}"] for k in d["energy_names"].tolist()}
+            for name in ("joint_names", "joint_types", "link_names"):
+                kw[name] = tuple(d[name].tolist())
+            kw["model_name"] = str(d["model_name"])
+            kw["scenario_name"] = str(d["scenario_name"])
+            kw["complete"] = bool(d["complete"])
+            kw["events"] = tuple(json.loads(str(d["events_json"])))
+            kw["meta"] = json.loads(str(d["meta_json"]))
+        return cls(**kw)
+
+    # -- figures ---------------------------------------------------------------------------
+
+    def plot(self, directory: str | os.PathLike, svg: bool = False) -> list[Path]:
+        """Write the figures (PNG, and SVG with ``svg``) to ``directory``; returns the paths.
+        See hydroarm.viz.sim_plots.plot_result."""
+        from hydroarm.viz.sim_plots import plot_result
+
+        return plot_result(self, directory, svg=svg)

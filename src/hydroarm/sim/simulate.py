@@ -1,0 +1,441 @@
+"""``simulate(scenario)``: run a scenario and return its Result.
+
+The fixed-step methods run the compiled loop (sim/loop_nb.py) in chunks (progress, bounded
+memory); the adaptive method integrates each control period with scipy's solve_ivp (DOP853)
+at the scenario's tolerances, the torque held. Afterwards, on the output samples only:
+q̈ by forward dynamics, joint and base reaction wrenches and CoM kinematics by inverse
+dynamics, τ by effect (hydro_breakdown) and the energy balance.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydroarm.errors import HydroarmError
+from hydroarm.model.model import PRISMATIC
+
+CONTROLLERS = {"none": 0, "pd": 1, "pd_gravity": 2, "computed_torque": 3}
+MAX_EVENTS = 1000
+#: steps per compiled chunk (rounded to whole control and output periods)
+CHUNK_STEPS = 20_000
+
+
+class SimulationError(HydroarmError):
+    """A simulation diverged or could not run; ``result`` holds what was computed up to then
+    (a Result with complete=False), or None."""
+
+    def __init__(self, message: str, result=None):
+        super().__init__(message)
+        self.result = result
+
+
+@dataclass
+class _Prepared:
+    """Everything the compiled loop takes, built once per run."""
+
+    rows: np.ndarray
+    hyd: tuple
+    crows: np.ndarray
+    chyd: tuple
+    ctrl: int
+    kp: np.ndarray
+    kd: np.ndarray
+    tau_max: np.ndarray
+    saturate: bool
+    enc_res: np.ndarray
+    lim: np.ndarray
+    enforce: bool
+
+
+def _check_controller_model(sc) -> None:
+    cm = sc.controller.model
+    if cm.dof != sc.model.dof:
+        raise HydroarmError(
+            f"scenario {sc.name!r}: the controller's model {cm.name!r} has {cm.dof} joints but "
+            f"the plant {sc.model.name!r} has {sc.model.dof}"
+        )
+
+
+def prepare(sc) -> _Prepared:
+    """The packed plant, controller and parameters of scenario ``sc``."""
+    from hydroarm.dynamics.api import _fluid
+
+    _check_controller_model(sc)
+    model = sc.model
+    P = model.packed
+    rows, hyd = _fluid(model, sc.environment)
+    crows, chyd = _fluid(sc.controller.model, sc.controller.environment)
+    counts = int(sc.controller.encoder_counts_per_rev or 0)
+    enc = np.where(P.joint_type == PRISMATIC, 0.0, 2 * math.pi / counts if counts > 0 else 0.0)
+    lim = np.concatenate(
+        [P.q_lower, P.q_upper, [float(sc.limits.stiffness), float(sc.limits.damping)]]
+    )
+    return _Prepared(
+        rows=rows,
+        hyd=hyd,
+        crows=crows,
+        chyd=chyd,
+        ctrl=CONTROLLERS[sc.controller.kind],
+        kp=np.asarray(sc.controller.kp, dtype=float),
+        kd=np.asarray(sc.controller.kd, dtype=float),
+        tau_max=np.asarray(P.tau_max, dtype=float),
+        saturate=bool(sc.controller.saturate),
+        enc_res=np.ascontiguousarray(enc, dtype=float),
+        lim=np.ascontiguousarray(lim, dtype=float),
+        enforce=bool(sc.limits.enforce),
+    )
+
+
+def _base_rows(sc, env, k0: int, k1: int) -> np.ndarray:
+    """Base arrays per half step of steps k0 … k1 (one row when nothing varies in time)."""
+    from hydroarm.base_motion import FixedBase
+    from hydroarm.dynamics.api import base_array
+
+    steady = env is None or not env.density or env.current_schedule is None
+    if isinstance(sc.base, FixedBase) and steady:
+        return base_array(sc.base, 0.0, 1, env)
+    h = np.arange(2 * (k1 - k0) + 1)
+    ts = (k0 + 0.5 * h) * sc.dt
+    return base_array(sc.base, ts, ts.size, env)
+
+
+def _reference(sc, c0: int, c1: int) -> np.ndarray:
+    """(c1 - c0, 3, n): q_r, q̇_r, q̈_r at control instants c0 … c1-1."""
+    tc = np.arange(c0, c1) * sc.control_every * sc.dt
+    s = sc.trajectory.sample(tc)
+    return np.ascontiguousarray(np.stack([s.q, s.qd, s.qdd], axis=1))
+
+
+def _noise(sc, rng, count: int) -> np.ndarray:
+    n = sc.model.dof
+    std = np.array([sc.controller.noise_q or 0.0, sc.controller.noise_qd or 0.0])
+    if not std.any():
+        return np.zeros((count, 2, n))
+    return rng.standard_normal((count, 2, n)) * std[None, :, None]
+
+
+def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
+    """Integrate with the compiled loop; returns (t, X, TAU, STOP, events, status, k_end)."""
+    from hydroarm.sim.loop_nb import run_chunk
+
+    p = prepare(sc)
+    n = sc.model.dof
+    steps, ce, oe = int(sc.steps), int(sc.control_every), int(sc.output_every)
+    method = {"rk4": 0, "euler": 1}[sc.integrator]
+    period = math.lcm(ce, oe)
+    chunk = max(period, (CHUNK_STEPS // period) * period)
+    n_out = steps // oe + 1
+    OUT_X = np.full((n_out, 2 * n), np.nan)
+    OUT_TAU = np.full((n_out, n), np.nan)
+    OUT_STOP = np.full((n_out, n), np.nan)
+    EVENTS = np.zeros((MAX_EVENTS, 3))
+    flags = np.zeros((2, n), dtype=np.int64)
+    x = np.concatenate([sc.q0, sc.qd0]).astype(float)
+    tau_hold = np.zeros(n)
+    rng = np.random.default_rng(sc.controller.seed)
+    n_events = 0
+    status, k = 0, 0
+    ctrl_env_same = sc.controller.environment is sc.environment
+    while k <= steps:
+        k1 = min(k + chunk, steps + 1)
+        last = min(k1, steps)
+        BASE = _base_rows(sc, sc.environment, k, last)
+        CBASE = BASE if ctrl_env_same else _base_rows(sc, sc.controller.environment, k, last)
+        c0, c1 = k // ce, (k1 - 1) // ce + 1
+        REF = _reference(sc, c0, c1)
+        NOISE = _noise(sc, rng, c1 - c0)
+        status, k_next, n_events = run_chunk(
+            p.rows, p.hyd, p.crows, p.chyd, x, tau_hold, k, k1, float(sc.dt), method, ce, oe,
+            BASE, CBASE, REF, NOISE, p.ctrl, p.kp, p.kd, p.tau_max, p.saturate, p.enc_res,
+            p.lim, p.enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS, n_events, flags, steps, c0,
+        )  # fmt: skip
+        if status != 0 or k_next >= steps:
+            k = k_next
+            break
+        k = k_next
+        if progress is not None:
+            progress(k / steps)
+    if progress is not None:
+        progress(1.0)
+    recorded = np.flatnonzero(np.isfinite(OUT_TAU[:, 0]))
+    m = recorded[-1] + 1 if recorded.size else 0
+    t = np.arange(m) * oe * sc.dt
+    return t, OUT_X[:m], OUT_TAU[:m], OUT_STOP[:m], EVENTS[:n_events], status, k, x.copy()
+
+
+def _controller_torque(sc, q: np.ndarray, qd: np.ndarray, ref, noise, t: float) -> np.ndarray:
+    """The controller's (saturated) torque at one control instant (adaptive path; the same law
+    as the compiled loop)."""
+    from hydroarm.dynamics.api import gravity_torque, inverse_dynamics
+
+    c = sc.controller
+    P = sc.model.packed
+    qm, qdm = q.copy(), qd.copy()
+    counts = int(c.encoder_counts_per_rev or 0)
+    if counts > 0:
+        res = 2 * math.pi / counts
+        rev = P.joint_type != PRISMATIC
+        qm[rev] = res * np.floor(qm[rev] / res + 0.5)
+    qm += noise[0]
+    qdm += noise[1]
+    kp, kd = np.asarray(c.kp, float), np.asarray(c.kd, float)
+    e, ed = ref[0] - qm, ref[1] - qdm
+    if c.kind == "none":
+        tau = np.zeros_like(q)
+    elif c.kind == "computed_torque":
+        acc = ref[2] + kp * e + kd * ed
+        tau = inverse_dynamics(c.model, qm, qdm, acc, env=c.environment, base=sc.base, t=t)
+    else:
+        tau = kp * e + kd * ed
+        if c.kind == "pd_gravity":
+            from hydroarm.base_motion import FixedBase
+
+            pose = sc.base.state(t).pose
+            tau = tau + gravity_torque(c.model, qm, env=c.environment, base=FixedBase(pose))
+    if c.saturate:
+        tau = np.clip(tau, -P.tau_max, P.tau_max)
+    return tau
+
+
+def run_adaptive(sc, progress: Callable[[float], None] | None = None):
+    """Integrate each control period with solve_ivp (DOP853, rtol/atol of the scenario) with
+    the torque held; same outputs as run_fixed_step."""
+    from scipy.integrate import solve_ivp
+
+    from hydroarm.dynamics.api import forward_dynamics
+    from hydroarm.sim.loop_nb import stop_torque
+
+    _check_controller_model(sc)
+    p = prepare(sc)
+    n = sc.model.dof
+    steps, ce, oe = int(sc.steps), int(sc.control_every), int(sc.output_every)
+    dt = float(sc.dt)
+    lo, hi, ks, ds = p.lim[:n], p.lim[n : 2 * n], p.lim[2 * n], p.lim[2 * n + 1]
+    rng = np.random.default_rng(sc.controller.seed)
+    x = np.concatenate([sc.q0, sc.qd0]).astype(float)
+    n_out = steps // oe + 1
+    OUT_X = np.full((n_out, 2 * n), np.nan)
+    OUT_TAU = np.full((n_out, n), np.nan)
+    OUT_STOP = np.full((n_out, n), np.nan)
+    ts_buf = np.empty(n)
+
+    def stop(q, qd):
+        if not p.enforce:
+            return np.zeros(n)
+        stop_torque(q, qd, lo, hi, ks, ds, ts_buf)
+        return ts_buf.copy()
+
+    status = 0
+    k = 0
+    tau = np.zeros(n)
+    while k <= steps:
+        t = k * dt
+        if k % ce == 0:
+            ref = _reference(sc, k // ce, k // ce + 1)[0]
+            tau = _controller_torque(sc, x[:n], x[n:], ref, _noise(sc, rng, 1)[0], t)
+        if k % oe == 0:
+            OUT_X[k // oe] = x
+            OUT_TAU[k // oe] = tau
+            OUT_STOP[k // oe] = stop(x[:n], x[n:])
+        if k == steps:
+            break
+        k_next = min(steps, (k // ce + 1) * ce, (k // oe + 1) * oe)
+
+        def rhs(tt, y, tau=tau):
+            a = forward_dynamics(
+                sc.model, y[:n], y[n:], tau + stop(y[:n], y[n:]), env=sc.environment,
+                base=sc.base, t=tt,
+            )  # fmt: skip
+            return np.concatenate([y[n:], a])
+
+        sol = solve_ivp(rhs, (t, k_next * dt), x, method="DOP853", rtol=sc.rtol, atol=sc.atol)
+        if not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
+            status = 1
+            k = k_next
+            break
+        x = sol.y[:, -1]
+        if np.any(np.abs(x[n:]) > 1e4):
+            status = 2
+            k = k_next
+            break
+        k = k_next
+        if progress is not None:
+            progress(k / steps)
+    recorded = np.flatnonzero(np.isfinite(OUT_TAU[:, 0]))
+    m = recorded[-1] + 1 if recorded.size else 0
+    t = np.arange(m) * oe * dt
+    return t, OUT_X[:m], OUT_TAU[:m], OUT_STOP[:m], np.zeros((0, 3)), status, k, x.copy()
+
+
+def _energy(sc, t, q, qd, tau_held, tau_stop, effects) -> dict[str, np.ndarray]:
+    """Energy bookkeeping on a fixed base (J): kinetic (rigid), fluid kinetic (½ q̇ᵀ M_A q̇),
+    potential (weight and buoyancy), total, work_in = ∫ τ·q̇ dt and dissipated = ∫ (τ_drag +
+    τ_friction)·q̇ dt; empty when the base moves (frame-dependent). The held controller torque's
+    work is exact, Σ τ_k·(q_{k+1} − q_k), when every sample is a control instant, trapezoidal
+    otherwise; the stop torque's and the losses are trapezoidal."""
+    from hydroarm.base_motion import FixedBase
+    from hydroarm.dynamics.api import mass_matrix
+    from hydroarm.kinematics.fk import _chain
+
+    if not isinstance(sc.base, FixedBase) or len(t) < 2:
+        return {}
+    env = sc.environment
+    model = sc.model
+    P = model.packed
+    M_rb = mass_matrix(model, q)
+    kin = 0.5 * np.einsum("ti,tij,tj->t", qd, M_rb, qd)
+    fluid = np.zeros_like(kin)
+    if env is not None and env.density:
+        M = mass_matrix(model, q, env=env)
+        fluid = 0.5 * np.einsum("ti,tij,tj->t", qd, M - M_rb, qd)
+    pose = sc.base.pose
+    _, T = _chain(model, q)
+    Tw = pose @ T
+    g = np.asarray(env.gravity if env is not None else (0.0, 0.0, -9.81), dtype=float)
+    com = np.einsum("tnij,nj->tni", Tw[..., :3, :3], P.com) + Tw[..., :3, 3]
+    pot = -np.einsum("n,tna,a->t", P.mass, com, g)
+    if env is not None and env.density and env.buoyancy:
+        cob = np.einsum("tnij,nj->tni", Tw[..., :3, :3], P.cob) + Tw[..., :3, 3]
+        pot = pot + np.einsum("n,tna,a->t", env.density * P.volume, cob, g)
+    power_stop = np.einsum("ti,ti->t", tau_stop, qd)
+    loss = effects.get("drag", 0.0) + effects.get("friction", 0.0)
+    power_loss = np.einsum("ti,ti->t", np.broadcast_to(loss, qd.shape), qd)
+
+    def cumtrapz(y):
+        out = np.zeros_like(y)
+        out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(t))
+        return out
+
+    if sc.output_every % sc.control_every == 0 and sc.output_every == sc.control_every:
+        work_held = np.zeros_like(t)
+        work_held[1:] = np.cumsum(np.einsum("ti,ti->t", tau_held[:-1], np.diff(q, axis=0)))
+    else:
+        work_held = cumtrapz(np.einsum("ti,ti->t", tau_held, qd))
+    total = kin + fluid + pot
+    return {
+        "kinetic": kin,
+        "fluid_kinetic": fluid,
+        "potential": pot,
+        "total": total,
+        "work_in": work_held + cumtrapz(power_stop),
+        "dissipated": cumtrapz(power_loss),
+    }
+
+
+def build_result(sc, t, X, TAU, STOP, EVENTS, complete: bool, timings: dict):
+    """The Result of a run from its output samples (post-processing, module docstring)."""
+    from hydroarm.dynamics.api import forward_dynamics, inverse_dynamics_details
+    from hydroarm.hydro.breakdown import hydro_breakdown
+    from hydroarm.hydro.environment import Environment
+    from hydroarm.sim.loop_nb import EV_LIMIT
+    from hydroarm.sim.result import Result
+
+    model = sc.model
+    n = model.dof
+    q, qd = X[:, :n], X[:, n:]
+    applied = TAU + STOP
+    T = len(t)
+    env = sc.environment
+    if T:
+        qdd = forward_dynamics(model, q, qd, applied, env=env, base=sc.base, t=t)
+        d = inverse_dynamics_details(model, q, qd, qdd, env=env, base=sc.base, t=t)
+        parts = hydro_breakdown(
+            model, q, qd, qdd, env if env is not None else Environment.vacuum(), base=sc.base, t=t
+        ).as_dict()
+        parts.pop("total")
+        ref = sc.trajectory.sample(t)
+        com = (d.com_position, d.com_velocity, d.com_acceleration)
+        jw, bw = d.joint_wrench_world, d.base_wrench_world
+        qr, qdr, qddr = ref.q, ref.qd, ref.qdd
+    else:
+        qdd = np.zeros((0, n))
+        parts = {}
+        com = tuple(np.zeros((0, n, 3)) for _ in range(3))
+        jw, bw = np.zeros((0, n, 6)), np.zeros((0, 6))
+        qr = qdr = qddr = np.zeros((0, n))
+    energy = _energy(sc, t, q, qd, TAU, STOP, parts) if T else {}
+    events = []
+    for step, kind, joint in EVENTS:
+        j = int(joint)
+        name = model.joints[j].name
+        tt = float(step) * sc.dt
+        if int(kind) == EV_LIMIT:
+            msg = f"joint {name} entered its position limit at t = {tt:.4f} s"
+            events.append({"time": tt, "kind": "joint_limit", "joint": j, "message": msg})
+        else:
+            msg = f"joint {name} torque saturated at t = {tt:.4f} s"
+            events.append({"time": tt, "kind": "saturation", "joint": j, "message": msg})
+    P = model.packed
+    meta = {
+        "scenario": sc.data if hasattr(sc, "data") else {},
+        "environment": "vacuum" if env is None else env.name,
+        "effort_limits": [float(x) if np.isfinite(x) else None for x in P.tau_max],
+        "timings_s": timings,
+        "stop_torque_peak": np.abs(STOP).max(axis=0).tolist() if T else [0.0] * n,
+    }
+    return Result(
+        t=t,
+        q=q,
+        qd=qd,
+        qdd=qdd,
+        q_ref=qr,
+        qd_ref=qdr,
+        qdd_ref=qddr,
+        tau=applied,
+        tau_effects=parts,
+        com_position=com[0],
+        com_velocity=com[1],
+        com_acceleration=com[2],
+        joint_wrench=jw,
+        base_wrench=bw,
+        energy=energy,
+        events=tuple(events),
+        model_name=model.name,
+        scenario_name=sc.name,
+        joint_names=tuple(j.name for j in model.joints),
+        joint_types=tuple(j.type for j in model.joints),
+        meta=meta,
+        complete=complete,
+    )
+
+
+def simulate(scenario, progress: Callable[[float], None] | None = None):
+    """Run ``scenario`` (a Scenario, a built-in name or a scenario file) and return its Result.
+
+    ``progress(fraction)`` is called as the run advances. A diverging run raises
+    SimulationError naming the time and the state; its ``result`` holds the samples up to then.
+    """
+
+    from hydroarm.sim.scenario import Scenario, load_scenario
+
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    t0 = time.perf_counter()
+    if sc.integrator == "adaptive":
+        t, X, TAU, STOP, EV, status, k, x = run_adaptive(sc, progress)
+    else:
+        t, X, TAU, STOP, EV, status, k, x = run_fixed_step(sc, progress)
+    t1 = time.perf_counter()
+    ok = status == 0
+    if not ok:
+        # the last sample may already be the diverged state: keep only finite samples
+        good = np.all(np.isfinite(X), axis=1) & (np.abs(X[:, sc.model.dof :]).max(axis=1) < 1e4)
+        last = np.flatnonzero(~good)
+        m = last[0] if last.size else len(t)
+        t, X, TAU, STOP = t[:m], X[:m], TAU[:m], STOP[:m]
+    result = build_result(sc, t, X, TAU, STOP, EV, ok, {"integrate": t1 - t0, "postprocess": 0.0})
+    result.meta["timings_s"]["postprocess"] = time.perf_counter() - t1
+    if not ok:
+        n = sc.model.dof
+        why = "a non-finite state" if status == 1 else "a joint velocity above 1e4 rad/s"
+        state = ", ".join(f"{v:.4g}" for v in x[:n])
+        raise SimulationError(
+            f"scenario {sc.name!r} diverged at t = {k * sc.dt:.4f} s ({why}; q = [{state}]); "
+            f"the {len(t)} samples up to then are kept",
+            result,
+        )
+    return result

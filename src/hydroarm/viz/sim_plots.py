@@ -1,0 +1,349 @@
+"""Figures of a simulation Result (hydroarm.sim.result), drawn like viz/plots.py: a Figure on
+the Agg canvas (no pyplot), constrained layout, grids, legends outside the axes, written
+atomically (PNG, and SVG on request).
+
+One subplot per joint with a shared time axis t [s]; revolute joints in degrees, prismatic
+ones in metres. matplotlib is imported inside the functions: importing this module stays
+light.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from hydroarm.viz.plots import DPI, save_figure
+
+if TYPE_CHECKING:
+    from hydroarm.sim.result import Result
+
+#: an effect whose peak stays below this share of the joint's largest one is left out
+NEGLIGIBLE = 0.01
+#: effort-limit lines are drawn when the peak torque reaches this share of the limit
+LIMIT_LINES_FROM = 0.2
+WIDTH = 8.0
+#: event kind: colour, marker (None: a vertical line), legend text
+EVENT_STYLE = {
+    "joint_limit": ("C1", "v", "joint limit reached"),
+    "saturation": ("C4", "v", "torque saturated"),
+    "diverged": ("C3", None, "diverged"),
+}
+_DEG = 180.0 / math.pi
+_DISPLAY = {
+    "revolute": {"q": (_DEG, "deg"), "qd": (_DEG, "deg/s"), "qdd": (_DEG, "deg/s²")},
+    "prismatic": {"q": (1.0, "m"), "qd": (1.0, "m/s"), "qdd": (1.0, "m/s²")},
+}
+JOINT_FIGURES = (
+    ("joint_displacement", "q", "Joint displacement"),
+    ("joint_velocity", "qd", "Joint velocity"),
+    ("joint_acceleration", "qdd", "Joint acceleration"),
+)
+
+
+def _finite(y: np.ndarray) -> np.ndarray:
+    """``y`` with non-finite entries as NaN (gaps in the curve, not a broken axis)."""
+    return np.where(np.isfinite(y), y, np.nan)
+
+
+def _peak(y: np.ndarray) -> float:
+    """max |y| over the finite entries (0 if none)."""
+    y = np.abs(y[np.isfinite(y)])
+    return float(y.max()) if y.size else 0.0
+
+
+def _figure(rows: int, width: float = WIDTH):
+    """(figure, axes (rows,)) stacked subplots sharing the time axis."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    height = max(3.4, 1.5 + 1.75 * rows)
+    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
+    return fig, list(axes)
+
+
+def _title(r: Result, what: str) -> str:
+    label = " · ".join(x for x in (r.model_name, r.scenario_name) if x)
+    title = f"{label}: {what}" if label else what
+    if not r.complete:
+        end = f"at t = {r.t[-1]:.4g} s" if r.samples else "before the first sample"
+        title += f"\npartial run: stopped {end}"
+    return title
+
+
+def _time_range(r: Result) -> tuple[float, float] | None:
+    """The time axis' range: the samples, and a divergence reported after the last one."""
+    if not r.samples:
+        return None
+    late = [e["time"] for e in r.events if e["kind"] == "diverged"]
+    lo, hi = float(r.t[0]), max([float(r.t[-1]), *late])
+    return (lo, hi) if hi > lo else None
+
+
+def _set_time_axis(axes: list, r: Result) -> None:
+    axes[-1].set_xlabel("t [s]")
+    span = _time_range(r)
+    if span is not None:
+        axes[-1].set_xlim(*span)
+
+
+def _mark_events(ax, r: Result, joint: int | None) -> set[str]:
+    """Events of ``joint`` (and those of no joint; all for None) within the time axis as
+    markers along the top of ``ax`` (a vertical line for a divergence); returns the kinds
+    drawn."""
+    span = _time_range(r)
+    lo, hi = span if span is not None else (-math.inf, math.inf)
+    drawn = set()
+    for kind, (color, marker, _) in EVENT_STYLE.items():
+        times = [
+            e["time"]
+            for e in r.events
+            if e["kind"] == kind
+            and (joint is None or e["joint"] in (None, joint))
+            and lo <= e["time"] <= hi
+        ]
+        if not times:
+            continue
+        drawn.add(kind)
+        if marker is None:
+            for time in times[:10]:
+                ax.axvline(time, color=color, ls="-.", lw=1.3)
+        else:
+            ax.plot(
+                times,
+                np.full(len(times), 0.96),
+                ls="none",
+                marker=marker,
+                ms=5,
+                color=color,
+                alpha=0.8,
+                transform=ax.get_xaxis_transform(),
+            )
+    return drawn
+
+
+def _finish(fig, axes: list, r: Result, title: str, handles: list, events: set[str]) -> None:
+    """Grids, the shared time axis, the title and one legend below the axes."""
+    from matplotlib.lines import Line2D
+
+    for ax in axes:
+        ax.grid(True, alpha=0.35)
+    _set_time_axis(axes, r)
+    fig.suptitle(title)
+    for kind, (color, marker, text) in EVENT_STYLE.items():
+        if kind in events:
+            ls = "none" if marker else "-."
+            handles.append(Line2D([], [], color=color, marker=marker, ls=ls, label=text))
+    if handles:
+        width = sum(len(h.get_label()) + 6 for h in handles)
+        ncols = len(handles) if width <= 90 else 3
+        fig.legend(handles=handles, loc="outside lower center", ncols=ncols, fontsize="small")
+
+
+def _info(ax, text: str) -> None:
+    ax.text(
+        0.995,
+        0.04,
+        text,
+        transform=ax.transAxes,
+        ha="right",
+        va="bottom",
+        fontsize="x-small",
+        bbox={"boxstyle": "round,pad=0.25", "fc": "white", "ec": "0.7", "alpha": 0.85},
+    )
+
+
+def _style(r: Result) -> dict[str, Any]:
+    """Line keywords: dots as well for very short (partial) runs."""
+    return {"marker": "."} if r.samples < 3 else {}
+
+
+def joint_figure(r: Result, quantity: str, what: str):
+    """Reference (dashed) and actual (solid) ``quantity`` ("q", "qd", "qdd") per joint."""
+    from matplotlib.lines import Line2D
+
+    fig, axes = _figure(r.n)
+    events: set[str] = set()
+    actual, ref = getattr(r, quantity), getattr(r, f"{quantity}_ref")
+    for j, ax in enumerate(axes):
+        scale, unit = _DISPLAY[r.joint_types[j]][quantity]
+        ax.plot(r.t, _finite(actual[:, j]) * scale, color="C0", lw=1.9, **_style(r))
+        ax.plot(r.t, _finite(ref[:, j]) * scale, color="k", ls="--", lw=1.1, **_style(r))
+        ax.set_ylabel(f"{r.joint_names[j]} [{unit}]")
+        events |= _mark_events(ax, r, j)
+    handles = [
+        Line2D([], [], color="C0", lw=1.9, label="actual"),
+        Line2D([], [], color="k", ls="--", lw=1.1, label="reference"),
+    ]
+    _finish(fig, axes, r, _title(r, what), handles, events)
+    return fig
+
+
+def _error_scale(joint_type: str, peak: float) -> tuple[float, str]:
+    """(factor, unit) that shows a tracking error of size ``peak`` (rad / m) readably."""
+    if joint_type == "revolute":
+        return (1e3, "mrad") if peak < 0.05 else (_DEG, "deg")
+    return (1e3, "mm") if peak < 0.05 else (1.0, "m")
+
+
+def tracking_error_figure(r: Result):
+    """q − q_ref per joint, in mrad or deg (mm or m) by size, with its rms and max."""
+    fig, axes = _figure(r.n)
+    events: set[str] = set()
+    e = r.tracking_error
+    rms, mx = r.tracking_rms, r.tracking_max
+    for j, ax in enumerate(axes):
+        scale, unit = _error_scale(r.joint_types[j], _peak(e[:, j]))
+        ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+        ax.plot(r.t, _finite(e[:, j]) * scale, color="C3", lw=1.5, **_style(r))
+        ax.set_ylabel(f"{r.joint_names[j]} [{unit}]")
+        _info(ax, f"rms {rms[j] * scale:.3g} {unit}, max |e| {mx[j] * scale:.3g} {unit}")
+        events |= _mark_events(ax, r, j)
+    _finish(fig, axes, r, _title(r, "Tracking error q − q_ref"), [], events)
+    return fig
+
+
+def torque_figure(r: Result):
+    """Applied τ per joint, ±effort limit dotted (meta["effort_limits"]) when it is in reach."""
+    from matplotlib.lines import Line2D
+
+    fig, axes = _figure(r.n)
+    events: set[str] = set()
+    limits = r.effort_limits
+    units = r.quantity_units("tau")
+    lines = False
+    for j, ax in enumerate(axes):
+        ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+        ax.plot(r.t, _finite(r.tau[:, j]), color="C0", lw=1.6, **_style(r))
+        ax.set_ylabel(f"{r.joint_names[j]} [{units[j]}]")
+        peak = _peak(r.tau[:, j])
+        text = f"peak |τ| {peak:.3g} {units[j]}"
+        if limits is not None and math.isfinite(limits[j]):
+            lim = float(limits[j])
+            text += f" ({100 * peak / lim:.0f} % of the limit {lim:.3g} {units[j]})"
+            if peak >= LIMIT_LINES_FROM * lim:
+                lines = True
+                for s in (1.0, -1.0):
+                    ax.axhline(s * lim, color="0.3", ls=":", lw=1.3)
+        _info(ax, text)
+        events |= _mark_events(ax, r, j)
+    handles = [Line2D([], [], color="C0", lw=1.6, label="applied τ")]
+    if lines:
+        handles.append(Line2D([], [], color="0.3", ls=":", lw=1.3, label="± effort limit"))
+    _finish(fig, axes, r, _title(r, "Joint torques / forces"), handles, events)
+    return fig
+
+
+def significant_effects(r: Result, share: float = NEGLIGIBLE) -> list[str]:
+    """The effects whose peak reaches ``share`` of the largest effect (or of τ) on some joint."""
+    if not r.tau_effects:
+        return []
+    peaks = {k: np.array([_peak(v[:, j]) for j in range(r.n)]) for k, v in r.tau_effects.items()}
+    scale = np.max([*peaks.values(), [_peak(r.tau[:, j]) for j in range(r.n)]], axis=0)
+    return [k for k, p in peaks.items() if np.any((p > 0) & (p >= share * scale))]
+
+
+def torque_by_effect_figure(r: Result):
+    """τ by physical effect, one line per non-negligible effect, applied τ in black."""
+    from matplotlib.lines import Line2D
+
+    from hydroarm.hydro.breakdown import EFFECTS
+
+    keep = significant_effects(r)
+    left_out = [k for k in r.tau_effects if k not in keep]
+    fig, axes = _figure(r.n, width=WIDTH + 2.2)
+    units = r.quantity_units("tau")
+    for j, ax in enumerate(axes):
+        ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+        ax.plot(r.t, _finite(r.tau[:, j]), color="k", lw=1.0, alpha=0.8, **_style(r))
+        for k in keep:
+            color = f"C{EFFECTS.index(k) % 10}"
+            ax.plot(r.t, _finite(r.tau_effects[k][:, j]), color=color, lw=1.5, **_style(r))
+        ax.set_ylabel(f"{r.joint_names[j]} [{units[j]}]")
+        ax.grid(True, alpha=0.35)
+    _set_time_axis(axes, r)
+    title = _title(r, "Joint torque by effect")
+    if left_out:
+        title += f"\nleft out (below {100 * NEGLIGIBLE:g} % of the largest): {', '.join(left_out)}"
+    fig.suptitle(title)
+    handles = [Line2D([], [], color="k", lw=1.0, label="applied τ")]
+    handles += [
+        Line2D([], [], color=f"C{EFFECTS.index(k) % 10}", lw=1.5, label=k.replace("_", " "))
+        for k in keep
+    ]
+    fig.legend(handles=handles, loc="outside right upper", fontsize="small")
+    return fig
+
+
+def energy_figure(r: Result):
+    """The energy series (J); below, the balance residual ΔE_total − ΔW_in + ΔD when the
+    total, work_in and dissipated series are all recorded."""
+    e = r.energy
+    balance = all(k in e for k in ("total", "work_in", "dissipated"))
+    fig, axes = _figure(2 if balance else 1, width=WIDTH + 1.5)
+    if not balance:
+        fig.set_figheight(4.2)
+    ax = axes[0]
+    for k, v in e.items():
+        lw = 2.2 if k == "total" else 1.5
+        ls = "--" if k in ("work_in", "dissipated") else "-"  # cumulative, not stored energy
+        ax.plot(r.t, _finite(v), lw=lw, ls=ls, label=k.replace("_", " "), **_style(r))
+    ax.set_ylabel("E [J]")
+    ax.grid(True, alpha=0.35)
+    fig.legend(loc="outside right upper", fontsize="small")
+    if balance:
+
+        def change(x: np.ndarray) -> np.ndarray:
+            ok = np.flatnonzero(np.isfinite(x))
+            return x - x[ok[0]] if ok.size else x
+
+        res = change(e["total"]) - change(e["work_in"]) + change(e["dissipated"])
+        ax2 = axes[1]
+        ax2.axhline(0.0, color="0.6", lw=0.8, zorder=0)
+        ax2.plot(r.t, _finite(res), color="k", lw=1.4, **_style(r))
+        ax2.set_ylabel("residual [J]")
+        ax2.set_title("energy balance residual ΔE_total − ΔW_in + ΔD", fontsize="small")
+        ax2.grid(True, alpha=0.35)
+    _set_time_axis(axes, r)
+    fig.suptitle(_title(r, "Energy"))
+    return fig
+
+
+def figures(r: Result) -> list[tuple[str, Callable[[], Any]]]:
+    """(file stem, figure maker) of every figure that ``r`` has data for, in order."""
+    out: list[tuple[str, Callable[[], Any]]] = [
+        (stem, lambda q=q, what=what: joint_figure(r, q, what)) for stem, q, what in JOINT_FIGURES
+    ]
+    out.append(("tracking_error", lambda: tracking_error_figure(r)))
+    out.append(("joint_torques", lambda: torque_figure(r)))
+    if r.tau_effects:
+        out.append(("torque_by_effect", lambda: torque_by_effect_figure(r)))
+    if r.energy:
+        out.append(("energy", lambda: energy_figure(r)))
+    return out
+
+
+def plot_result(r: Result, directory: str | Path, svg: bool = False) -> list[Path]:
+    """Write the figures of ``r`` to ``directory`` (created if needed): joint_displacement,
+    joint_velocity, joint_acceleration, tracking_error, joint_torques, torque_by_effect (if
+    τ by effect is recorded) and energy (if energy is recorded), as PNG and with ``svg`` also
+    SVG, each atomically. Returns the written paths, figure by figure."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    formats: Sequence[str] = ("png", "svg") if svg else ("png",)
+    written: list[Path] = []
+    for stem, make in figures(r):
+        fig = make()
+        try:
+            for fmt in formats:
+                path = out / f"{stem}.{fmt}"
+                save_figure(fig, path, fmt)
+                written.append(path)
+        finally:
+            fig.clear()
+    return written
