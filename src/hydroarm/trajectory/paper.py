@@ -350,8 +350,13 @@ def paper_trajectory(variant: Variant = "text") -> Cubic:
     "text" (default) ends at θ3f = -π/6 as the paper's text says; "table" at +π/6 as its
     Table I row 3 is computed.
     """
-    theta0, thetaf = end_points(variant)
-    return cubic([float(x) for x in theta0], [float(x) for x in thetaf], float(TF))
+    import math
+
+    theta0 = [math.pi * a / b for a, b in THETA0_PI]
+    thetaf = [math.pi * a / b for a, b in THETAF_PI_TEXT]
+    if _variant(variant) == "table":
+        thetaf[2] = -thetaf[2]
+    return cubic(theta0, thetaf, float(TF))  # numeric: no sympy on the simulation path
 
 
 @dataclass(frozen=True)
