@@ -36,7 +36,9 @@ def save_figure(fig, path: Path, fmt: str, dpi: int = DPI) -> None:
     """Render ``fig`` to bytes in format ``fmt`` and write them atomically to ``path``."""
     buf = io.BytesIO()
     metadata = {"Date": None} if fmt == "svg" else None  # reproducible SVG
-    fig.savefig(buf, format=fmt, dpi=dpi, metadata=metadata)
+    # PNG: light zlib compression; the default level takes most of the save time
+    extra = {"pil_kwargs": {"compress_level": 3}} if fmt == "png" else {}
+    fig.savefig(buf, format=fmt, dpi=dpi, metadata=metadata, **extra)
     write_atomic(path, buf.getvalue())
 
 

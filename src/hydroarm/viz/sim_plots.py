@@ -61,10 +61,26 @@ def _figure(rows: int, width: float = WIDTH):
     from matplotlib.figure import Figure
 
     height = max(3.4, 1.5 + 1.75 * rows)
-    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    fig = Figure(figsize=(width, height), dpi=DPI)
     FigureCanvasAgg(fig)
     axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
     return fig, list(axes)
+
+
+def _layout(fig, right_in: float = 0.0, bottom_in: float = 0.0) -> None:
+    """Fixed margins in inches (cheaper than constrained layout, which doubles the drawing
+    time): room for the y labels on the left, the title on top, and a legend to the right
+    (``right_in``) or below (``bottom_in``)."""
+    w, h = fig.get_size_inches()
+    title = fig._suptitle.get_text() if fig._suptitle is not None else ""
+    top_in = 0.35 + 0.22 * (title.count("\n") + 1)
+    fig.subplots_adjust(
+        left=0.95 / w,
+        right=1.0 - (0.2 + right_in) / w,
+        top=1.0 - top_in / h,
+        bottom=(0.5 + bottom_in) / h,
+        hspace=0.28,
+    )
 
 
 def _title(r: Result, what: str) -> str:
@@ -142,7 +158,18 @@ def _finish(fig, axes: list, r: Result, title: str, handles: list, events: set[s
     if handles:
         width = sum(len(h.get_label()) + 6 for h in handles)
         ncols = len(handles) if width <= 90 else 3
-        fig.legend(handles=handles, loc="outside lower center", ncols=ncols, fontsize="small")
+        rows = math.ceil(len(handles) / ncols)
+        fig.legend(
+            handles=handles,
+            loc="lower center",
+            bbox_to_anchor=(0.5, 0.0),
+            ncols=ncols,
+            fontsize="small",
+            frameon=False,
+        )
+        _layout(fig, bottom_in=0.12 + 0.22 * rows)
+    else:
+        _layout(fig)
 
 
 def _info(ax, text: str) -> None:
@@ -276,7 +303,8 @@ def torque_by_effect_figure(r: Result):
         Line2D([], [], color=f"C{EFFECTS.index(k) % 10}", lw=1.5, label=k.replace("_", " "))
         for k in keep
     ]
-    fig.legend(handles=handles, loc="outside right upper", fontsize="small")
+    fig.legend(handles=handles, loc="upper right", bbox_to_anchor=(1.0, 0.9), fontsize="small")
+    _layout(fig, right_in=1.9)
     return fig
 
 
@@ -295,7 +323,8 @@ def energy_figure(r: Result):
         ax.plot(r.t, _finite(v), lw=lw, ls=ls, label=k.replace("_", " "), **_style(r))
     ax.set_ylabel("E [J]")
     ax.grid(True, alpha=0.35)
-    fig.legend(loc="outside right upper", fontsize="small")
+    fig.legend(loc="upper right", bbox_to_anchor=(1.0, 0.9), fontsize="small")
+    _layout(fig, right_in=1.9)
     if balance:
 
         def change(x: np.ndarray) -> np.ndarray:
