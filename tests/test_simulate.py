@@ -214,6 +214,11 @@ def test_cli_simulate_writes_results_and_prints_a_summary(tmp_path):
         "torque_by_effect.png",
     ):
         assert (tmp_path / name).exists(), name
+    import os
+
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (tmp_path / "joints.csv").stat().st_mode & 0o777 == 0o666 & ~umask
     r = CliRunner().invoke(
         cli, ["simulate", "--out", str(tmp_path / "b"), "--set", "duration=1", "--no-plots"]
     )

@@ -46,6 +46,15 @@ def simulate(scenario, progress=None):
     return _simulate(scenario, progress=progress)
 
 
+def __getattr__(name: str):
+    # the heavier subpackages load on first use: hydroarm.sensors, hydroarm.sim
+    if name in ("sensors", "sim"):
+        import importlib
+
+        return importlib.import_module(f"hydroarm.{name}")
+    raise AttributeError(f"module 'hydroarm' has no attribute {name!r}")
+
+
 __all__ = [
     "BaseMotion",
     "ConstantAcceleration",

@@ -4,19 +4,31 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
+from typing import IO
 
 
-def write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename: never half-written."""
+def _default_mode() -> int:
+    """The permissions a plain ``open(path, "w")`` would give (0o666 minus the umask)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def write_atomic_with(path: str | os.PathLike, write: Callable[[IO[bytes]], None]) -> None:
+    """Stream ``write(file)`` into a temporary file next to ``path``, then rename it to
+    ``path``: a crash or Ctrl-C leaves the old file or the new one, never a part of one. The
+    file gets the usual permissions (not mkstemp's private 0600)."""
     path = Path(path)
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     except OSError as e:
         raise OSError(e.errno, f"cannot write {str(path)!r}: {e.strerror}") from None
     try:
+        os.fchmod(fd, _default_mode())
         with os.fdopen(fd, "wb") as f:
-            f.write(data.encode("utf-8") if isinstance(data, str) else data)
+            write(f)
         os.replace(tmp, path)
     except OSError as e:
         Path(tmp).unlink(missing_ok=True)
@@ -24,3 +36,9 @@ def write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_atomic(path: str | os.PathLike, data: str | bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename: never half-written."""
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    write_atomic_with(path, lambda f: f.write(raw))

@@ -19,17 +19,16 @@ import json
 import math
 import os
 import re
-import tempfile
 import types
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import numpy as np
 
-from hydroarm.fileio import write_atomic
+from hydroarm.fileio import write_atomic, write_atomic_with
 from hydroarm.hydro.breakdown import EFFECTS
 from hydroarm.validation import InputError
 
@@ -91,25 +90,6 @@ def _strict_json(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
-
-
-def _write_atomic_with(path: Path, write: Callable[[IO[bytes]], None]) -> None:
-    """Stream ``write(file)`` into a temporary file next to ``path``, then rename it to
-    ``path``: a crash or Ctrl-C leaves either the old file or the new one, never a part."""
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as e:
-        raise OSError(e.errno, f"cannot write {str(path)!r}: {e.strerror}") from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        os.replace(tmp, path)
-    except OSError as e:
-        Path(tmp).unlink(missing_ok=True)
-        raise OSError(e.errno, f"cannot write {str(path)!r}: {e.strerror or e}") from None
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _csv_table(header: list[str], columns: list[np.ndarray]) -> str:
@@ -617,7 +597,7 @@ class Result:
             write_atomic(out / name, text)
             written.append(out / name)
         arrays = self._npz_arrays()
-        _write_atomic_with(out / NPZ_FILE, lambda f: np.savez(f, **arrays))
+        write_atomic_with(out / NPZ_FILE, lambda f: np.savez(f, **arrays))
         written.append(out / NPZ_FILE)
         text = json.dumps(self.summary(), indent=2, ensure_ascii=False, allow_nan=False)
         write_atomic(out / SUMMARY_FILE, text + "\n")
