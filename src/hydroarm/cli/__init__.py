@@ -9,8 +9,15 @@ from __future__ import annotations
 
 from typing import NoReturn
 
-from hydroarm.cli import kinematics_cmd, model_cmd, trajectory_cmd  # noqa: F401  (register commands)
-from hydroarm.cli import dynamics_cmd  # noqa: F401
+from hydroarm.cli import (  # noqa: F401  (importing a command module registers it)
+    derive_cmd,
+    dynamics_cmd,
+    grip_cmd,
+    kinematics_cmd,
+    model_cmd,
+    simulate_cmd,
+    trajectory_cmd,
+)
 from hydroarm.cli.core import PROG, HydroarmGroup, cli, emit_json, error_message, json_option
 from hydroarm.cli.model_cmd import model_summary
 

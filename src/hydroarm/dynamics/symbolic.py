@@ -33,6 +33,7 @@ from fractions import Fraction
 
 import numpy as np
 import sympy as sp
+from sympy.simplify.fu import TR8
 
 from hydroarm.model.model import Model
 from hydroarm.validation import InputError
@@ -64,19 +65,26 @@ def exact_number(x: float) -> sp.Expr:
 
 
 def _cos_sin(angle: float) -> tuple[sp.Expr, sp.Expr]:
-    """(cos, sin) of an angle (rad) as exact numbers: SymPy's closed form for a rational
-    multiple of π that has one (π/2, π/6, π/4, …), else the rounded values made exact."""
+    """(cos, sin) of an angle (rad) as exact numbers with cos² + sin² = 1 exactly: SymPy's
+    closed form for a rational multiple of π that has one (π/2, π/6, π/4, …), else the
+    rational point ((1 − t²)/(1 + t²), 2t/(1 + t²)) of t = tan(angle/2) made exact."""
+    angle = float(angle)
     f = Fraction(angle / math.pi).limit_denominator(720)
     if abs(float(f) * math.pi - angle) <= 1e-12 * max(1.0, abs(angle)):
         th = sp.Rational(f.numerator, f.denominator) * sp.pi
         c, s = sp.cos(th), sp.sin(th)
         if not (c.has(sp.cos, sp.sin) or s.has(sp.cos, sp.sin)):
             return c, s
-    return exact_number(math.cos(angle)), exact_number(math.sin(angle))
+    t = exact_number(math.tan(0.5 * angle))
+    return (1 - t**2) / (1 + t**2), 2 * t / (1 + t**2)
 
 
 def _rot_z(c, s) -> sp.Matrix:
     return sp.Matrix([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+
+
+def _rot_y(c, s) -> sp.Matrix:
+    return sp.Matrix([[c, 0, s, 0], [0, 1, 0, 0], [-s, 0, c, 0], [0, 0, 0, 1]])
 
 
 def _rot_x(c, s) -> sp.Matrix:
@@ -87,8 +95,28 @@ def _trans(x=0, y=0, z=0) -> sp.Matrix:
     return sp.Matrix([[1, 0, 0, x], [0, 1, 0, y], [0, 0, 1, z], [0, 0, 0, 1]])
 
 
-def _exact_matrix(T: np.ndarray) -> sp.Matrix:
-    return sp.Matrix(4, 4, [exact_number(x) for x in np.asarray(T, dtype=float).ravel()])
+def _exact_transform(T: np.ndarray) -> sp.Matrix:
+    """A rigid transform (4×4 floats) as an exact SymPy matrix whose rotation is exactly
+    orthogonal: its entries made exact if that keeps RRᵀ = 1 (0, ±1, √2/2, …), else the
+    product R_z R_y R_x of its Z-Y-X angles, each from :func:`_cos_sin`."""
+    T = np.asarray(T, dtype=float)
+    R = sp.Matrix(3, 3, [exact_number(x) for x in T[:3, :3].ravel()])
+    if not (R @ R.T - sp.eye(3)).expand().is_zero_matrix:
+        Rn = T[:3, :3]
+        b = math.asin(max(-1.0, min(1.0, -Rn[2, 0])))
+        if abs(Rn[2, 0]) < 1.0 - 1e-12:
+            a, c = math.atan2(Rn[1, 0], Rn[0, 0]), math.atan2(Rn[2, 1], Rn[2, 2])
+        else:  # gimbal lock: R = R_z(a) R_y(±π/2), the x angle folded into a
+            a, c = math.atan2(-Rn[0, 1], Rn[1, 1]), 0.0
+        R = (_rot_z(*_cos_sin(a)) @ _rot_y(*_cos_sin(b)) @ _rot_x(*_cos_sin(c)))[:3, :3]
+        err = float(np.max(np.abs(np.array(R.evalf(), dtype=float) - Rn)))
+        if err > 1e-12:  # pragma: no cover - a non-rotation would fail model validation
+            raise InputError(f"not a rotation matrix (exact form differs by {err:.3g})")
+    out = sp.eye(4)
+    out[:3, :3] = R
+    for k in range(3):
+        out[k, 3] = exact_number(T[k, 3])
+    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -127,7 +155,7 @@ def _joint_factors(joint, i: int, P: _Params) -> tuple[sp.Matrix, sp.Matrix]:
                 return Rz @ _trans(z=d), _trans(x=a) @ Rx
             return Rz, _trans(z=d) @ _trans(x=a) @ Rx
         return Rx @ _trans(x=a) @ Rz @ _trans(z=d), sp.eye(4)
-    return _exact_matrix(joint.A), _exact_matrix(joint.B)
+    return _exact_transform(joint.A), _exact_transform(joint.B)
 
 
 def _joint_motion(q, prismatic: bool) -> sp.Matrix:
@@ -138,13 +166,21 @@ def _joint_motion(q, prismatic: bool) -> sp.Matrix:
 # Simplification
 
 
-def _simp(e: sp.Expr, on: bool) -> sp.Expr:
-    """Trigonometric simplification of one expression (expanded first so that sums of
-    products cancel); identity when ``on`` is False."""
+def _simp(e: sp.Expr, on: bool, masses: Sequence[sp.Symbol] = ()) -> sp.Expr:
+    """One entry expanded and, if ``on``, simplified: products of sines and cosines turned
+    into sines and cosines of sums of joint angles (``fu.TR8``), a canonical form in which
+    every cancellation happens (sin² + cos² = 1 included), then collected by those terms.
+    With mass symbols (symbolic parameters), each coefficient is collected by mass, with
+    factored coefficients: m_3 (a_3 + c_x3)²."""
     e = sp.expand(e)
     if not on or e.is_number:
         return e
-    return sp.trigsimp(e)
+    e = sp.expand(TR8(e))
+    trig = sorted(e.atoms(sp.sin, sp.cos), key=sp.default_sort_key)
+    if not masses:
+        return sp.collect(e, trig) if trig else e
+    parts = sp.collect(e, trig, evaluate=False) if trig else {sp.S.One: e}
+    return sp.Add(*[k * sp.collect(v, list(masses), func=sp.factor) for k, v in parts.items()])
 
 
 def _simp_matrix(A: sp.Matrix, on: bool) -> sp.Matrix:
@@ -199,7 +235,7 @@ class SymbolicDynamics:
     # ---- display -----------------------------------------------------------------------
 
     def symbol_names(self) -> dict:
-        """LaTeX names of the joint symbols: θ_i (revolute) or d_i (prismatic), with dots."""
+        """LaTeX names of the joint symbols: θ_i (revolute) or q_i (prismatic), with dots."""
         out = {}
         for i, kind in enumerate(self.joint_types):
             base = r"\theta" if kind == "revolute" else "q"
@@ -211,8 +247,8 @@ class SymbolicDynamics:
 
     def rounded(self, expr: sp.Expr, digits: int | None) -> sp.Expr:
         """``expr`` with its non-integer numbers as decimals of ``digits`` significant
-        digits (None: exact)."""
-        if digits is None:
+        digits (None: exact; with symbolic parameters, always exact)."""
+        if digits is None or self.parameters:
             return expr
         reps = {r: sp.Float(r, digits) for r in expr.atoms(sp.Rational) if not r.is_Integer}
         reps.update({r: sp.Float(r, digits) for r in expr.atoms(sp.Pow) if r.is_number})
@@ -262,6 +298,17 @@ class SymbolicDynamics:
         lines = [f"# {self.model_name}: {self.dof} DOF, closed-form rigid-body dynamics"]
         lines += [f"{name} = {sp.sstr(self.rounded(e, digits))}" for name, _, e in self.entries()]
         return "\n".join(lines) + "\n"
+
+    def christoffel(self) -> sp.ImmutableDenseNDimArray:
+        """The Christoffel symbols Γ_jkl = ∂C_jk/∂q̇_l (n×n×n), symmetric in k, l: the
+        paper's D_jkl of eq. (21)-(22), corrected."""
+        n = self.dof
+        return sp.ImmutableDenseNDimArray(
+            [
+                [[sp.diff(self.C[j, k], self.qd[l]) for l in range(n)] for k in range(n)]
+                for j in range(n)
+            ]
+        )
 
     # ---- numbers -----------------------------------------------------------------------
 
@@ -333,13 +380,14 @@ def _inertia(model: Model, i: int, P: _Params) -> tuple[sp.Expr, sp.Matrix, sp.M
 
 
 def derive_dynamics(
-    model: Model,
+    model: Model | str,
     simplify: bool = True,
     gravity: Sequence[float] = (0.0, 0.0, -9.81),
     friction: bool = False,
     symbolic_parameters: bool = False,
 ) -> SymbolicDynamics:
-    """The closed-form M(q), C(q, q̇), G(q) and τ of ``model`` (see the module docstring).
+    """The closed-form M(q), C(q, q̇), G(q) and τ of ``model`` (a Model, built-in name or
+    model file; see the module docstring for the formulas).
 
     ``gravity`` (m/s²) is in the arm's mounting frame (the world for a fixed base at the
     origin, as hydroarm.inverse_dynamics with ``base=None``). ``simplify``: trigonometric
@@ -349,6 +397,10 @@ def derive_dynamics(
     friction b_i, Fc_i, eps_i and |g| as symbols (``parameters`` holds the model's values).
     """
     t0 = time.perf_counter()
+    if isinstance(model, str):
+        from hydroarm.model import load_model
+
+        model = load_model(model)
     n = model.dof
     P = _Params(symbolic_parameters)
     q = sp.symbols(f"q1:{n + 1}", real=True)
@@ -358,7 +410,7 @@ def derive_dynamics(
     kinds = tuple(jt.type for jt in model.joints)
 
     # kinematics: link frames T_i and joint axes z_j, base frame
-    T = _exact_matrix(model.base)
+    T = _exact_transform(model.base)
     frames, axes = [], []
     for i, jt in enumerate(model.joints):
         A, B = _joint_factors(jt, i + 1, P)
@@ -370,8 +422,11 @@ def derive_dynamics(
     # mass matrix from the link Jacobians, and the potential energy
     M = sp.zeros(n, n)
     V = sp.Integer(0)
+    masses = []  # mass symbols (symbolic parameters), to collect by
     for i in range(n):
         m, c, I = _inertia(model, i, P)
+        if m.is_Symbol:
+            masses.append(m)
         R, o = frames[i][:3, :3], frames[i][:3, 3]
         pc = R @ c + o
         Jv = _simp_matrix(pc.jacobian(q), simplify)
@@ -387,7 +442,7 @@ def derive_dynamics(
         M[j, j] += P.get(arm, f"Ia_{j + 1}", positive=True)
     for j in range(n):
         for k in range(j, n):
-            M[j, k] = _simp(M[j, k], simplify)
+            M[j, k] = _simp(M[j, k], simplify, masses)
             M[k, j] = M[j, k]
 
     # Christoffel symbols Γ_jkl = ½(∂_l M_jk + ∂_k M_jl − ∂_j M_kl), symmetric in k, l
@@ -397,12 +452,12 @@ def derive_dynamics(
         for k in range(n):
             for l in range(k, n):
                 e = (dM[l][j, k] + dM[k][j, l] - dM[j][k, l]) / 2
-                Gam[j, k, l] = Gam[j, l, k] = _simp(e, simplify)
+                Gam[j, k, l] = Gam[j, l, k] = _simp(e, simplify, masses)
     C = sp.zeros(n, n)
     for j in range(n):
         for k in range(n):
             C[j, k] = sum((Gam[j, k, l] * qd[l] for l in range(n)), sp.Integer(0))
-    Gv = sp.Matrix([_simp(sp.diff(V, q[j]), simplify) for j in range(n)])
+    Gv = sp.Matrix([_simp(sp.diff(V, q[j]), simplify, masses) for j in range(n)])
 
     # τ as the paper's eq. (24)
     tau = sp.zeros(n, 1)
