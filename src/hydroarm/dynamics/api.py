@@ -120,8 +120,9 @@ def sample_times(t, N: int) -> np.ndarray:
 
 def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
     """(N, BASE_LEN) per sample: [v0 (6) | a0 (6) | gravity (3) | current (3) | current's
-    world-frame rate (3)], the vectors in vehicle coordinates (see dynamics/rnea.py)."""
-    from hydroarm.dynamics.rnea import BASE_LEN
+    world-frame rate (3)], the vectors in vehicle coordinates, then the vehicle's world pose
+    R (9) | p (3) and the time (see dynamics/rnea.py)."""
+    from hydroarm.dynamics.rnea import B_PV, B_RV, B_T, BASE_LEN
 
     gravity = gravity_of(env)
     current = env is not None and env.density > 0 and env.has_current
@@ -138,7 +139,10 @@ def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
                 out[:, 15:18] = Rt @ env.current_velocity(t)
                 out[:, 18:21] = Rt @ env.current_acceleration(t)
         else:
-            out[:, 15:] = 0.0
+            out[:, 15:21] = 0.0
+        out[:, B_RV : B_RV + 9] = base.pose[:3, :3].ravel()
+        out[:, B_PV : B_PV + 3] = base.pose[:3, 3]
+        out[:, B_T] = float(t)
         return out
     ts = sample_times(t, N)
     if not np.all(np.isfinite(ts)):
@@ -148,12 +152,16 @@ def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
         Ud = np.broadcast_to(env.current_acceleration(ts), (N, 3))
     else:
         U = Ud = np.zeros((N, 3))
+    out[:, B_T] = ts
     if not base.moving:
-        Rt = base.state(0.0).pose[:3, :3].T
+        pose = base.state(0.0).pose
+        Rt = pose[:3, :3].T
         out[:, :12] = 0.0
         out[:, 12:15] = Rt @ gravity
         out[:, 15:18] = U @ Rt.T
         out[:, 18:21] = Ud @ Rt.T
+        out[:, B_RV : B_RV + 9] = pose[:3, :3].ravel()
+        out[:, B_PV : B_PV + 3] = pose[:3, 3]
         return out
     for k in range(N):
         st = base.state(float(ts[k]))
@@ -163,6 +171,8 @@ def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
         out[k, 12:15] = Rt @ gravity
         out[k, 15:18] = Rt @ U[k]
         out[k, 18:21] = Rt @ Ud[k]
+        out[k, B_RV : B_RV + 9] = st.pose[:3, :3].ravel()
+        out[k, B_PV : B_PV + 3] = st.pose[:3, 3]
     return out
 
 

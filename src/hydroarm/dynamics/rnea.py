@@ -42,8 +42,10 @@ from hydroarm.hydro.packing import E_ON
 from hydroarm.hydro.wrench_nb import hydro_link_wrench
 
 #: base array layout: v0 (6) | a0 (6) | gravity (3) | current (3) | current's rate (3), all
-#: in mounting-frame (vehicle) coordinates; the current's rate is its world-frame derivative
-BASE_LEN = 21
+#: in mounting-frame (vehicle) coordinates (the current's rate is its world-frame derivative)
+#: | the vehicle's pose in the world: R (9, row-major) | p (3) | the time t (s)
+BASE_LEN = 34
+B_RV, B_PV, B_T = 21, 30, 33
 #: rows of the rnea workspace W (…, 6)
 RNEA_W = 14
 

@@ -181,15 +181,16 @@ def hydro_breakdown(
     # rigid parts with the compiled RNEA (checked against Pinocchio in the tests)
     Bi = B.copy()
     Bi[:, :6] = 0.0
-    Bi[:, 12:] = 0.0
+    Bi[:, 12:21] = 0.0
     inertia = np.empty((N, n))
     rnea_batch(rows, Q, Z, QDD, Bi, fext0, False, False, vac, inertia)
     Bm = B.copy()
-    Bm[:, 12:] = 0.0
+    Bm[:, 12:21] = 0.0
     motion = np.empty((N, n))
     rnea_batch(rows, Q, QD, QDD, Bm, fext0, False, False, vac, motion)
     Bg = np.zeros_like(B)
     Bg[:, 12:15] = B[:, 12:15]
+    Bg[:, 21:] = B[:, 21:]
     gravity = np.empty((N, n))
     rnea_batch(rows, Q, Z, Z, Bg, fext0, False, False, vac, gravity)
     parts = {name: np.zeros((N, n)) for name in EFFECTS}

@@ -172,6 +172,8 @@ def run_chunk(
                         cb[j] = 0.0
                     for j in range(12, 15):
                         cb[j] = CBASE[cbi, j]
+                    for j in range(21, cb.shape[0]):  # vehicle pose and time
+                        cb[j] = CBASE[cbi, j]
                     rnea_core(
                         crows, qm, zeros, zeros, cb, fext, False, False, chyd, tq, F, Rr, pr, WR
                     )
