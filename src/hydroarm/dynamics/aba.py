@@ -12,23 +12,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydroarm.dynamics.packing import COL_ARM, COL_COM, COL_I, COL_MASS, COL_S
+from hydroarm.dynamics.packing import B_T, COL_ARM, COL_COM, COL_I, COL_MASS, COL_S
 from hydroarm.dynamics.rnea import friction_torque, rotate_to_child
 from hydroarm.dynamics.spatial_nb import (
     crf_mul_add,
     crm_mul,
+    field_mode_start,
     force_to_parent_add,
     inertia_to_parent_add,
     jit,
     joint_transform,
     mat6_vec_add,
     motion_to_child,
+    world_pose_step,
 )
-from hydroarm.hydro.packing import E_ON
+from hydroarm.hydro.field_nb import field_link_wrench
+from hydroarm.hydro.packing import E_FIELD, E_ON
 from hydroarm.hydro.wrench_nb import hydro_link_wrench
 
 #: rows of the aba scratch W (…, 6)
-ABA_W = 13
+ABA_W = 28
 
 
 @jit
@@ -44,6 +47,10 @@ def aba_core(
     g, gi = gg[0:3], gg[3:6]
     u, ui, ud, udi = uu[0:3], uu[3:6], W[12, 0:3], W[12, 3:6]
     fluid = hyd[5][E_ON] != 0.0
+    field = hyd[5][E_FIELD] != 0.0
+    Rw, pw, dM, FW = W[13:16, 0:3], W[13:16, 3], W[16:22], W[22:28]
+    if field:
+        field_mode_start(base, Rw, pw)
     Ia = W6[0]
     for k in range(6):
         vp[k] = base[k]
@@ -81,7 +88,23 @@ def aba_core(
         if use_fext:
             for k in range(6):
                 pA[i, k] -= fext[i, k]
-        if fluid:
+        if field:
+            world_pose_step(Rw, pw, R, ps[i])
+            field_link_wrench(i, V[i], gi, Rw, pw, base[B_T], hyd, fh, dM, FW)
+            for r in range(6):
+                for k in range(6):
+                    IA[i, r, k] += dM[r, k]
+                fh[r] = -fh[r]
+            # pA += v ×* (dM v) − f_h  (no acceleration term: that is in IA)
+            for r in range(6):
+                s = 0.0
+                for k in range(6):
+                    s += dM[r, k] * V[i, k]
+                Iv[r] = s
+            crf_mul_add(V[i], Iv, pA[i])
+            for k in range(6):
+                pA[i, k] += fh[k]
+        elif fluid:
             rotate_to_child(R, u, ui)
             rotate_to_child(R, ud, udi)
             hydro_link_wrench(i, V[i], gi, ui, udi, hyd, fh, HW)

@@ -122,7 +122,7 @@ def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
     """(N, BASE_LEN) per sample: [v0 (6) | a0 (6) | gravity (3) | current (3) | current's
     world-frame rate (3)], the vectors in vehicle coordinates, then the vehicle's world pose
     R (9) | p (3) and the time (see dynamics/rnea.py)."""
-    from hydroarm.dynamics.rnea import B_PV, B_RV, B_T, BASE_LEN
+    from hydroarm.dynamics.packing import B_PV, B_RV, B_T, BASE_LEN
 
     gravity = gravity_of(env)
     current = env is not None and env.density > 0 and env.has_current
@@ -254,14 +254,39 @@ def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
     return P.viscous * qd + P.coulomb * np.tanh(qd / P.epsilon)
 
 
+def _wet_added_mass(model: Model, env, rows, hyd, Q, base, t) -> np.ndarray:
+    """(N, n, 6, 6) the links' wetted added mass per sample (field mode: free surface)."""
+    from hydroarm.hydro.field_nb import wet_added_mass_all
+
+    N, n = Q.shape
+    B = base_array(as_base_motion(base), t, N, env)
+    DM = np.zeros((N, n, 6, 6))
+    Rs, ps = np.empty((n, 3, 3)), np.empty((n, 3))
+    for k in range(N):
+        wet_added_mass_all(rows, hyd, Q[k], B[k], DM[k], Rs, ps)
+    return DM
+
+
 def mass_matrix(model: Model, q, env=None, base=None, t=0.0) -> np.ndarray:
     """Joint-space mass matrix M(q) (n, n) or (N, n, n), armature included (CRBA); in a
-    fluid M_RB + M_A, the added mass of the links' strips."""
-    (Q,), single = _states(model, [("q", q)])
-    rows, _ = _fluid(model, as_environment(env))
-    from hydroarm.dynamics.crba import crba_batch
+    fluid M_RB + M_A, the added mass of the links' strips (with a free surface: of their
+    wetted parts, for the base pose at ``t``)."""
+    from hydroarm.dynamics.crba import crba, crba_batch
+    from hydroarm.dynamics.packing import COL_I
+    from hydroarm.hydro.packing import field_mode
 
-    M = np.empty((Q.shape[0], model.dof, model.dof))
+    (Q,), single = _states(model, [("q", q)])
+    env = as_environment(env)
+    rows, hyd = _fluid(model, env)
+    N, n = Q.shape
+    M = np.empty((N, n, n))
+    if field_mode(env):
+        DM = _wet_added_mass(model, env, rows, hyd, Q, base, t)
+        for k in range(N):
+            rk = rows.copy()
+            rk[:, COL_I : COL_I + 36] += DM[k].reshape(n, 36)
+            crba(rk, Q[k], M[k])
+        return _finish(M, single)
     crba_batch(rows, Q, M)
     return _finish(M, single)
 
@@ -310,21 +335,30 @@ def gravity_torque(model: Model, q, env=None, base=None) -> np.ndarray:
     )
 
 
-def coriolis_matrix(model: Model, q, qd, env=None) -> np.ndarray:
+def coriolis_matrix(model: Model, q, qd, env=None, base=None, t=0.0) -> np.ndarray:
     """Coriolis matrix C(q, q̇) (n, n) or (N, n, n), with Ṁ - 2C skew-symmetric: the
     Christoffel matrix of mass_matrix(model, q, env). In a fluid it holds the added mass's
-    still-water velocity terms (v ×* M_A v); the current's terms are in inverse_dynamics."""
+    still-water velocity terms (v ×* M_A v); the current's terms are in inverse_dynamics.
+    With a free surface the wetted added mass at q is used as if constant (quasi-static)."""
     from hydroarm.dynamics.coriolis import coriolis_matrix_rigid
+    from hydroarm.hydro.packing import L_MA, field_mode
 
     env = as_environment(env)
-    I_spatial = None
-    if env is not None and env.density and env.added_mass:
-        from hydroarm.hydro.packing import L_MA
-
-        _, hyd = _fluid(model, env)
+    if env is None or not env.density or not env.added_mass:
+        return coriolis_matrix_rigid(model, q, qd)
+    rows, hyd = _fluid(model, env)
+    if not field_mode(env):
         MA = hyd[0][:, L_MA : L_MA + 36].reshape(model.dof, 6, 6)
-        I_spatial = model.packed.I_spatial + MA
-    return coriolis_matrix_rigid(model, q, qd, I_spatial)
+        return coriolis_matrix_rigid(model, q, qd, model.packed.I_spatial + MA)
+    (Q, QD), single = _states(model, [("q", q), ("qd", qd)])
+    DM = _wet_added_mass(model, env, rows, hyd, Q, base, t)
+    C = np.array(
+        [
+            coriolis_matrix_rigid(model, Q[k], QD[k], model.packed.I_spatial + DM[k])
+            for k in range(Q.shape[0])
+        ]
+    )
+    return C[0] if single else C
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,12 @@ COL_RA, COL_PA, COL_RB, COL_PB, COL_S, COL_I = 0, 9, 12, 21, 24, 30
 COL_VISC, COL_COUL, COL_EPS, COL_ARM, COL_MASS, COL_COM, COL_TYPE = 66, 67, 68, 69, 70, 71, 74
 NCOL = 75
 
+#: base array layout: v0 (6) | a0 (6) | gravity (3) | current (3) | current's rate (3), all
+#: in mounting-frame (vehicle) coordinates (the current's rate is its world-frame derivative)
+#: | the vehicle's pose in the world: R (9, row-major) | p (3) | the time t (s)
+BASE_LEN = 34
+B_RV, B_PV, B_T = 21, 30, 33
+
 
 def motion_subspace(joint_type: int, B: np.ndarray) -> np.ndarray:
     """S (6,) of a joint in its link's coordinates: the joint moves about/along z of the

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydroarm.dynamics.packing import (
+    B_T,
     COL_ARM,
     COL_COM,
     COL_COUL,
@@ -32,22 +33,34 @@ from hydroarm.dynamics.packing import (
 from hydroarm.dynamics.spatial_nb import (
     crf_mul_add,
     crm_mul,
+    field_mode_start,
     force_to_parent_add,
     jit,
     joint_transform,
     mat6_vec_add,
     motion_to_child,
+    world_pose_step,
 )
-from hydroarm.hydro.packing import E_ON
+from hydroarm.hydro.field_nb import field_link_wrench
+from hydroarm.hydro.packing import E_FIELD, E_ON
 from hydroarm.hydro.wrench_nb import hydro_link_wrench
 
-#: base array layout: v0 (6) | a0 (6) | gravity (3) | current (3) | current's rate (3), all
-#: in mounting-frame (vehicle) coordinates (the current's rate is its world-frame derivative)
-#: | the vehicle's pose in the world: R (9, row-major) | p (3) | the time t (s)
-BASE_LEN = 34
-B_RV, B_PV, B_T = 21, 30, 33
 #: rows of the rnea workspace W (…, 6)
-RNEA_W = 14
+RNEA_W = 29
+
+
+@jit
+def add_inertia_terms(dM, v, a, f, tmp):
+    """f += dM a + v ×* (dM v): the inertia and velocity terms of an extra 6×6 inertia."""
+    for r in range(6):
+        s = 0.0
+        t = 0.0
+        for c in range(6):
+            s += dM[r, c] * a[c]
+            t += dM[r, c] * v[c]
+        f[r] += s
+        tmp[r] = t
+    crf_mul_add(v, tmp, f)
 
 
 @jit
@@ -74,6 +87,10 @@ def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs,
     g, gi = gg[0:3], gg[3:6]
     u, ui, ud, udi = uu[0:3], uu[3:6], W[13, 0:3], W[13, 3:6]
     fluid = hyd[5][E_ON] != 0.0
+    field = hyd[5][E_FIELD] != 0.0
+    Rw, pw, dM, FW = W[14:17, 0:3], W[14:17, 3], W[17:23], W[23:29]
+    if field:
+        field_mode_start(base, Rw, pw)
     for k in range(6):
         vp[k] = base[k]
         ap[k] = base[6 + k]
@@ -115,7 +132,13 @@ def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs,
         if use_fext:
             for k in range(6):
                 f[k] -= fext[i, k]
-        if fluid:
+        if field:
+            world_pose_step(Rw, pw, R, p)
+            field_link_wrench(i, v, gi, Rw, pw, base[B_T], hyd, fh, dM, FW)
+            add_inertia_terms(dM, v, a, f, tmp)
+            for k in range(6):
+                f[k] -= fh[k]
+        elif fluid:
             rotate_to_child(R, u, ui)
             rotate_to_child(R, ud, udi)
             hydro_link_wrench(i, v, gi, ui, udi, hyd, fh, HW)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from hydroarm.dynamics.packing import COL_PA, COL_PB, COL_RA, COL_RB, COL_TYPE
+from hydroarm.dynamics.packing import B_PV, B_RV, COL_PA, COL_PB, COL_RA, COL_RB, COL_TYPE  # noqa: E402
 
 jit = nb.njit(cache=True, fastmath=False, nogil=True)
 
@@ -150,3 +150,23 @@ def inertia_to_parent_add(R, p, I, out, S, T):
             out[r, 3 + c] += T[r, 3 + c]
             out[3 + c, r] += T[r, 3 + c]
             out[3 + r, 3 + c] += S[3 + r, 3 + c]
+
+
+@jit
+def world_pose_step(Rw, pw, R, p):
+    """(Rw, pw) ← (Rw R, pw + Rw p): the child's world pose from the parent's and the joint
+    transform (R, p). Row by row, in place."""
+    for r in range(3):
+        a0, a1, a2 = Rw[r, 0], Rw[r, 1], Rw[r, 2]
+        pw[r] += a0 * p[0] + a1 * p[1] + a2 * p[2]
+        for c in range(3):
+            Rw[r, c] = a0 * R[0, c] + a1 * R[1, c] + a2 * R[2, c]
+
+
+@jit
+def field_mode_start(base, Rw, pw):
+    """The vehicle's world pose from the base array into (Rw, pw)."""
+    for r in range(3):
+        pw[r] = base[B_PV + r]
+        for c in range(3):
+            Rw[r, c] = base[B_RV + 3 * r + c]

@@ -21,8 +21,10 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from hydroarm.hydro.packing import (
+    L_COB,
     L_MA,
     L_MFK,
+    L_RHOV,
     S_CD,
     S_D,
     S_E,
@@ -146,6 +148,105 @@ def munk_couples(model: Model, hyd, V: np.ndarray, U: np.ndarray) -> np.ndarray:
     return out
 
 
+def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.ndarray, ts):
+    """Link wrenches (N, n, 6) per fluid effect in field mode (free surface, waves, current
+    profile), NumPy, from the formulas of hydro/field_nb.py: over each segment's wetted part
+    [s0, s1], the wetted added mass, buoyancy at the wetted axis' middle, per Gauss point the
+    local flow for drag and the Morison force [(ρA + m'_A) u̇]_n ds, and the velocity-product
+    terms with the flow at the centre of buoyancy. Tw (N, n, 4, 4) link poses in the world."""
+    from hydroarm.hydro.added_mass import segment_spatial_inertia
+    from hydroarm.hydro.drag_coefficient import cd_speed_np
+    from hydroarm.hydro.surface import wetted_interval
+
+    LH, SH, QP, TRE, TCD, ENV = hyd[:6]
+    rho, nu = ENV[0], ENV[1]
+    P = model.packed
+    N, n = V.shape[:2]
+    R, p = Tw[..., :3, :3], Tw[..., :3, 3]
+    Rt = np.swapaxes(R, -1, -2)
+    out = {k: np.zeros((N, n, 6)) for k in ("buoyancy", "am", "amc", "drag", "fa", "munk")}
+    DM = np.zeros((N, n, 6, 6))
+    vb = np.zeros((N, n))
+    bm = np.zeros((N, n, 3))
+    vfull = np.zeros(n)
+    tcol = np.asarray(ts, dtype=float)
+    G = np.einsum("tnji,j->tni", R, np.asarray(env.gravity, dtype=float))
+    for k in range(SH.shape[0]):
+        S = SH[k]
+        L, D = S[S_L], S[S_D]
+        if L == 0.0 or D == 0.0:
+            continue
+        i = int(P.seg_link[k])
+        e = S[S_E : S_E + 3]
+        p0 = S[S_P0 : S_P0 + 3]
+        Aa = 0.25 * np.pi * D * D
+        vfull[i] += rho * Aa * L
+        a_w = np.einsum("tij,j->ti", R[:, i], p0) + p[:, i]
+        b_w = np.einsum("tij,j->ti", R[:, i], p0 + L * e) + p[:, i]
+        s0, s1 = wetted_interval(a_w, b_w, env, tcol)
+        wet = s1 > s0
+        mA = SH[k, S_LMA : S_LMA + 9].reshape(3, 3)  # L m'_A
+        for tk in np.flatnonzero(wet):
+            if env.added_mass:
+                DM[tk, i] += segment_spatial_inertia(
+                    p0 + s0[tk] * L * e, p0 + s1[tk] * L * e, mA / L
+                )
+        frac = np.where(wet, s1 - s0, 0.0)
+        sm = 0.5 * (s0 + s1) * L
+        rv = rho * Aa * L * frac
+        vb[:, i] += rv
+        bm[:, i] += rv[:, None] * (p0 + sm[:, None] * e)
+        # strips on the wetted part
+        q0, npts = int(S[S_QOFF]), int(S[S_NPTS])
+        xi, w = QP[q0 : q0 + npts, 0], QP[q0 : q0 + npts, 1]
+        sp = L * (s0[:, None] + frac[:, None] * xi)  # (N, k)
+        pts = p0 + sp[..., None] * e  # (N, k, 3) link coords
+        pw = np.einsum("tij,tkj->tki", R[:, i], pts) + p[:, i, None]
+        uw = env.flow_velocity(pw, tcol[:, None])
+        duw = env.flow_acceleration(pw, tcol[:, None])
+        ul = np.einsum("tij,tkj->tki", Rt[:, i], uw)
+        dul = np.einsum("tij,tkj->tki", Rt[:, i], duw)
+        ds = (L * frac)[:, None] * w  # (N, k)
+        if env.drag:
+            g = V[:, i, None, 3:] - ul + np.cross(V[:, i, None, :3], pts)
+            ga = g @ e
+            gn = g - ga[..., None] * e
+            spd = np.linalg.norm(gn, axis=-1)
+            kind = DRAG_KINDS[int(S[S_KIND])]
+            t0, t1 = int(S[S_T0]), int(S[S_T1])
+            cs = cd_speed_np(kind, spd, D, nu, cd=S[S_CD], table_re=TRE[t0:t1], table_cd=TCD[t0:t1])
+            F = -(0.5 * rho * D * S[S_KAPPA]) * (ds * cs)[..., None] * gn
+            F -= (0.5 * rho * np.pi * D * S[S_SKIN]) * (ds * np.abs(ga) * ga)[..., None] * e
+            out["drag"][:, i] += _point_wrench(pts, F).sum(axis=-2)
+        dan = dul - (dul @ e)[..., None] * e
+        Ffa = rho * Aa * ds[..., None] * dan
+        if env.added_mass:
+            Ffa = Ffa + ds[..., None] * (dul @ (mA / L).T)
+        out["fa"][:, i] += _point_wrench(pts, Ffa).sum(axis=-2)
+        if env.added_mass and not env.munk_moment:
+            mid = p0 + sm[:, None] * e
+            midw = np.einsum("tij,tj->ti", R[:, i], mid) + p[:, i]
+            um = np.einsum("tij,tj->ti", Rt[:, i], env.flow_velocity(midw, tcol))
+            gm = V[:, i, 3:] - um + np.cross(V[:, i, :3], mid)
+            hm = frac[:, None] * (gm @ mA.T)
+            out["munk"][:, i, :3] += np.cross(gm, hm)
+    if env.buoyancy:
+        scale = np.where(vfull > 0, LH[:, L_RHOV] / np.where(vfull > 0, vfull, 1.0), 1.0)
+        ok = vb > 0
+        c = np.where(ok[..., None], bm / np.where(ok, vb, 1.0)[..., None], 0.0)
+        out["buoyancy"] = _point_wrench(c, -(vb * scale)[..., None] * G)
+    if env.added_mass:
+        out["am"] = np.einsum("tnij,tnj->tni", DM, A)
+        cobw = np.einsum("tnij,nj->tni", R, LH[:, L_COB : L_COB + 3]) + p
+        ub = np.einsum("tnij,tnj->tni", Rt, env.flow_velocity(cobw, tcol[:, None]))
+        zero3 = np.zeros((N, n, 3))
+        Vr = V - np.concatenate([zero3, ub], axis=-1)
+        vcxvr = np.concatenate([zero3, np.cross(ub, V[..., :3])], axis=-1)
+        h = np.einsum("tnij,tnj->tni", DM, Vr)
+        out["amc"] = _crf(Vr, h) - np.einsum("tnij,tnj->tni", DM, vcxvr) - out["munk"]
+    return out
+
+
 def hydro_breakdown(
     model: Model, q, qd, qdd, env, base=None, t=0.0, friction: bool = True
 ) -> HydroBreakdown:
@@ -198,7 +299,24 @@ def hydro_breakdown(
     if friction:
         parts["friction"] = joint_friction(model, QD)
     LH, ENV = hyd[0], hyd[5]
-    if ENV[6]:
+    if ENV[6] and ENV[7]:
+        Fj, Tall = _chain(model, Q)
+        tau_k = np.empty((N, n))
+        W, Rs, ps = np.empty((N, n, 6)), np.empty((N, n, 3, 3)), np.empty((N, n, 3))
+        V, A = np.empty((N, n, 6)), np.empty((N, n, 6))
+        rnea_details_batch(rows, Q, QD, QDD, B, fext0, False, False, vac, tau_k, W, Rs, ps, V, A)
+        if bm.moving:
+            poses = np.array([bm.state(float(tk)).pose for tk in ts])
+        else:
+            poses = np.broadcast_to(bm.state(0.0).pose, (N, 4, 4))
+        Tw = np.einsum("tij,tnjk->tnik", poses, Tall)
+        f = _field_parts(model, env, hyd, Tw, V, A, ts)
+        parts["buoyancy"] = project(model, Fj, Tall, -f["buoyancy"])
+        parts["added_mass"] = project(model, Fj, Tall, f["am"])
+        parts["added_mass_coriolis"] = project(model, Fj, Tall, f["amc"])
+        parts["fluid_acceleration"] = project(model, Fj, Tall, -f["fa"])
+        parts["drag"] = project(model, Fj, Tall, -f["drag"])
+    elif ENV[6]:
         MA = LH[:, L_MA : L_MA + 36].reshape(n, 6, 6)
         MFK = LH[:, L_MFK : L_MFK + 36].reshape(n, 6, 6)
         rhoV, cob = LH[:, 72], LH[:, 73:76]

@@ -1,5 +1,6 @@
-"""The fluid environment: density, viscosity, gravity, a uniform (optionally time-varying)
-current, and switches for the hydrodynamic effects.
+"""The fluid environment: density, viscosity, gravity, a current (uniform or with a depth
+profile, optionally scaled in time), a free surface with linear waves, and switches for the
+hydrodynamic effects.
 
 An ``Environment`` is immutable and validated when it is built. Presets give the ITTC
 properties of seawater and fresh water (ITTC Recommended Procedures and Guidelines
@@ -8,8 +9,17 @@ properties of seawater and fresh water (ITTC Recommended Procedures and Guidelin
     env = Environment.seawater(15, current=(0.5, 0.0, 0.0))
     env.current_velocity(2.0)       # (3,) world m/s
 
-This module imports NumPy only; the compiled helper ``current_at`` for the kernels lives in
-``hydroarm.hydro.schedule_nb``.
+The flow field (current profile × schedule + waves) at any world point::
+
+    env = Environment.seawater(surface_z=0.0, depth=30.0, current=(0.5, 0, 0),
+                               current_profile={"kind": "power"},
+                               waves=[{"height": 1.0, "period": 6.0, "direction_deg": 30}])
+    env.flow_velocity(points, t)      # (..., 3) world m/s
+    env.surface_elevation(xy, t)      # (...) η, m above surface_z
+
+This module imports NumPy only; the compiled helpers for the kernels live in
+``hydroarm.hydro.schedule_nb`` (``current_at``), ``hydroarm.hydro.flow_nb`` (``flow_at``,
+``eta_at`` on the ``pack_flow`` arrays) and ``hydroarm.hydro.surface`` (segment clipping).
 """
 
 from __future__ import annotations
@@ -22,6 +32,14 @@ from typing import Any
 
 import numpy as np
 
+from hydroarm.hydro.profiles import (
+    P_POWER,
+    P_TABLE,
+    P_UNIFORM,
+    CurrentProfile,
+    profile_current,
+)
+from hydroarm.hydro.waves import MAX_WAVES, STRETCHING, Wave, elevation, kinematics, wave_table
 from hydroarm.validation import InputError
 
 # ITTC 7.5-02-01-03 (2011), Table 3: standard seawater (absolute salinity 35.16504 g/kg) at
@@ -173,6 +191,17 @@ class Environment:
     part of the added-mass Coriolis term; ``munk_moment=False`` drops it (real separated flow
     shows much less of it).
 
+    Free surface and flow field (DESIGN.md §4): ``surface_z`` the world z of the still-water
+    surface (m; None = unbounded water everywhere), ``depth`` the water depth below it (m,
+    > 0; None = deep; the bed is at z = surface_z − depth; needs ``surface_z``).
+    ``current_profile`` a ``CurrentProfile`` (or its table: ``{"kind": "power", "exponent":
+    1/7}``, ``{"kind": "table", "depth": [...], "factor": [...]}``, see hydro/profiles.py) that
+    shapes ``current`` over depth; ``waves`` linear (Airy) components, ``Wave`` or tables
+    ``{"height": H, "period": T, "direction_deg": β, "phase": φ}`` (at most 1000, needing
+    ``surface_z``, gravity along −z and Σ H/2 < depth); ``wave_stretching`` "none",
+    "extrapolate" or "wheeler": the kinematics above the still surface (hydro/waves.py).
+    The current schedule scales the (profiled) current, not the waves.
+
     Arrays are stored as read-only float copies; equality compares values.
     """
 
@@ -186,6 +215,11 @@ class Environment:
     drag: bool = True
     munk_moment: bool = True
     name: str = ""
+    surface_z: float | None = None
+    depth: float | None = None
+    current_profile: CurrentProfile | None = None
+    waves: tuple[Wave, ...] = ()
+    wave_stretching: str = "none"
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -207,6 +241,79 @@ class Environment:
             set_(self, key, bool(v))
         if not isinstance(self.name, str):
             raise InputError(f"Environment.name must be a string, got {self.name!r}")
+        self._validate_flow()
+        set_(self, "_flow", None)
+
+    def _validate_flow(self) -> None:
+        set_ = object.__setattr__
+        for key in ("surface_z", "depth"):
+            v = getattr(self, key)
+            if v is None:
+                continue
+            if not _is_number(v) or not math.isfinite(v):
+                raise InputError(
+                    f"Environment.{key} must be a finite number (m) or None, got {v!r}"
+                )
+            set_(self, key, float(v) + 0.0)
+        if self.depth is not None:
+            if self.depth <= 0.0:
+                raise InputError(f"Environment.depth must be > 0 (m), got {self.depth!r}")
+            if self.surface_z is None:
+                raise InputError(
+                    "Environment.depth needs surface_z (the world z of the still surface, m)"
+                )
+        prof = self.current_profile
+        if prof is not None:
+            prof = CurrentProfile.from_dict(prof, "Environment.current_profile")
+            set_(self, "current_profile", prof)
+            if self.surface_z is None:
+                raise InputError(
+                    "Environment.current_profile needs surface_z (the world z of the still "
+                    "surface, m)"
+                )
+            if prof.kind == "power" and self.depth is None:
+                raise InputError(
+                    "Environment.current_profile of kind 'power' needs depth (the water depth, "
+                    "m): the power law is measured from the bed"
+                )
+            if prof.replaces_current and np.any(self.current != 0.0):
+                raise InputError(
+                    "Environment.current must be (0, 0, 0) with a current_profile velocity "
+                    f"table (the table is the current), got {self.current.tolist()}"
+                )
+        waves = self.waves
+        if isinstance(waves, str | bytes | Mapping | Wave) or not hasattr(waves, "__len__"):
+            raise InputError(
+                f"Environment.waves must be a list of wave components (tables), got {waves!r}"
+            )
+        if len(waves) > MAX_WAVES:
+            raise InputError(
+                f"Environment.waves has {len(waves)} components; at most {MAX_WAVES} allowed"
+            )
+        waves = tuple(Wave.from_dict(w, f"Environment.waves[{i}]") for i, w in enumerate(waves))
+        set_(self, "waves", waves)
+        if waves:
+            if self.surface_z is None:
+                raise InputError(
+                    "Environment.waves need surface_z (the world z of the still surface, m)"
+                )
+            g = self.gravity
+            if g[0] != 0.0 or g[1] != 0.0 or not g[2] < 0.0:
+                raise InputError(
+                    f"Environment.waves need gravity along -z, (0, 0, -g) with g > 0, got "
+                    f"{g.tolist()}"
+                )
+            amp = sum(w.amplitude for w in waves)
+            if self.depth is not None and amp >= self.depth:
+                raise InputError(
+                    f"Environment.waves: the sum of the amplitudes (H/2) is {amp:g} m, which "
+                    f"must be less than depth={self.depth:g} m (troughs would reach the bed)"
+                )
+        if self.wave_stretching not in STRETCHING:
+            raise InputError(
+                f"Environment.wave_stretching must be one of {', '.join(STRETCHING)}, got "
+                f"{self.wave_stretching!r}"
+            )
 
     # ---------------------------------------------------------------- presets
     @classmethod
@@ -255,11 +362,107 @@ class Environment:
 
     @property
     def has_current(self) -> bool:
-        """True when the current is not zero at some time (a nonzero ``current`` and, if there
-        is a schedule, a nonzero scale somewhere)."""
-        if not np.any(self.current != 0.0):
+        """True when the current is not zero somewhere at some time (a nonzero ``current``, or
+        nonzero rows of a profile table, and, if there is a schedule, a nonzero scale
+        somewhere). Waves are not a current (``has_waves``)."""
+        prof = self.current_profile
+        if prof is not None and prof.kind == "table":
+            nonzero = bool(np.any(prof.velocity_table(self.current)[1] != 0.0))
+        else:
+            nonzero = bool(np.any(self.current != 0.0))
+        if not nonzero:
             return False
         return self.current_schedule is None or bool(np.any(self.current_schedule[1] != 0.0))
+
+    @property
+    def has_surface(self) -> bool:
+        """True when there is a free surface (``surface_z`` is set)."""
+        return self.surface_z is not None
+
+    @property
+    def has_waves(self) -> bool:
+        """True when some wave component has a nonzero height."""
+        return any(w.height > 0.0 for w in self.waves)
+
+    @property
+    def has_profile(self) -> bool:
+        """True when the current has a depth profile."""
+        return self.current_profile is not None
+
+    @property
+    def has_flow_field(self) -> bool:
+        """True when the flow varies in space (waves or a profile); otherwise the flow is the
+        uniform ``current_velocity(t)`` everywhere."""
+        return self.has_waves or self.has_profile
+
+    @property
+    def bed_z(self) -> float | None:
+        """World z of the bed, surface_z − depth (m), or None (no surface, or deep water)."""
+        if self.surface_z is None or self.depth is None:
+            return None
+        return self.surface_z - self.depth
+
+    @property
+    def wave_numbers(self) -> np.ndarray:
+        """k (m,) (rad/m) of the wave components with a nonzero height, in order, from
+        ω² = g k tanh(k d)."""
+        return pack_flow(self)[1][:, 1].copy()
+
+    # ---------------------------------------------------------------- flow field
+    def flow(self, points, t=0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Fluid velocity (m/s) and local acceleration ∂u/∂t (m/s²), both (..., 3) world, at
+        world ``points`` (..., 3) (m) and times ``t`` (s, a scalar or an array broadcastable
+        with ``points[..., 0]``): the current (profile × schedule) plus the waves. Values are
+        not masked above the surface: the formulas are evaluated wherever asked (see
+        ``submerged``)."""
+        P = _points(points, 3, "points")
+        tt = _time_values(t)
+        HDR, WAVES, PZ, PV, CUR, ST, SS = pack_flow(self)
+        s, ds = _schedule_eval(ST, SS, tt.ravel())
+        s, ds = s.reshape(tt.shape), ds.reshape(tt.shape)
+        zr = P[..., 2] - self.surface_z if self.surface_z is not None else P[..., 2]
+        vc = profile_current(int(HDR[F_PKIND]), HDR[F_EXP], HDR[F_DEPTH], PZ, PV, CUR, zr)
+        u = vc * s[..., None]
+        du = vc * ds[..., None]
+        if WAVES.shape[0]:
+            uw, duw = kinematics(
+                WAVES, self.depth, self.wave_stretching, P[..., 0], P[..., 1], zr, tt
+            )
+            u = u + uw
+            du = du + duw
+        return u + 0.0, du + 0.0
+
+    def flow_velocity(self, points, t=0.0) -> np.ndarray:
+        """Fluid velocity (..., 3) (world, m/s) at world ``points`` (..., 3) (m) and time(s)
+        ``t`` (s, broadcastable with ``points[..., 0]``): current (profile × schedule) + waves.
+        Without a profile and waves, ``current_velocity(t)`` at every point."""
+        return self.flow(points, t)[0]
+
+    def flow_acceleration(self, points, t=0.0) -> np.ndarray:
+        """Local fluid acceleration ∂u/∂t (..., 3) (world, m/s²) at world ``points`` (..., 3)
+        (m) and time(s) ``t`` (s): the profiled current times the schedule's slope plus the
+        waves' local acceleration (linear theory: convective terms neglected)."""
+        return self.flow(points, t)[1]
+
+    def surface_elevation(self, xy, t=0.0) -> np.ndarray:
+        """Wave elevation η (...) (m, above ``surface_z``) at world ``xy`` (..., 2) (m; (..., 3)
+        uses the first two) and time(s) ``t`` (s, broadcastable with ``xy[..., 0]``); 0 without
+        waves. The surface is at world z = surface_z + η."""
+        P = _points(xy, (2, 3), "xy")
+        tt = _time_values(t)
+        WAVES = pack_flow(self)[1]
+        if WAVES.shape[0] == 0:
+            return np.zeros(np.broadcast_shapes(P.shape[:-1], tt.shape))
+        return elevation(WAVES, P[..., 0], P[..., 1], tt)
+
+    def submerged(self, points, t=0.0) -> np.ndarray:
+        """Bool (...): whether world ``points`` (..., 3) (m) are at or below the free surface
+        z = surface_z + η(x, y, t) (all True without a surface)."""
+        P = _points(points, 3, "points")
+        tt = _time_values(t)
+        if self.surface_z is None:
+            return np.ones(np.broadcast_shapes(P.shape[:-1], tt.shape), dtype=bool)
+        return P[..., 2] <= self.surface_z + self.surface_elevation(P[..., :2], tt)
 
     def current_velocity(self, t=0.0) -> np.ndarray:
         """Current velocity (3,) (world, m/s) at time ``t`` (s); for a 1-D array of times (T,),
@@ -321,7 +524,8 @@ class Environment:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain types (floats, lists, bools, str) for a scenario file; ``from_dict`` inverts it.
-        ``current_schedule`` is left out when there is none."""
+        ``current_schedule``, ``surface_z``, ``depth``, ``current_profile``, ``waves`` and
+        ``wave_stretching`` are left out when unset (angles in rad)."""
         d: dict[str, Any] = {
             "name": self.name,
             "density": self.density,
@@ -337,6 +541,15 @@ class Environment:
             }
         for key in _SWITCHES:
             d[key] = getattr(self, key)
+        for key in ("surface_z", "depth"):
+            if getattr(self, key) is not None:
+                d[key] = getattr(self, key)
+        if self.current_profile is not None:
+            d["current_profile"] = self.current_profile.to_dict()
+        if self.waves:
+            d["waves"] = [w.to_dict() for w in self.waves]
+        if self.wave_stretching != "none":
+            d["wave_stretching"] = self.wave_stretching
         return d
 
     @classmethod
@@ -402,6 +615,11 @@ class Environment:
             self.drag,
             self.munk_moment,
             self.name,
+            self.surface_z,
+            self.depth,
+            None if self.current_profile is None else self.current_profile._key(),
+            tuple(dataclasses.astuple(w) for w in self.waves),
+            self.wave_stretching,
         )
 
     def __eq__(self, other) -> bool:
@@ -424,6 +642,13 @@ class Environment:
             parts.append(f"current=({cur}) m/s{sched}")
         if not np.array_equal(self.gravity, [0.0, 0.0, -9.81]):
             parts.append("gravity=(" + ", ".join(f"{x:g}" for x in self.gravity) + ")")
+        if self.surface_z is not None:
+            depth = "deep" if self.depth is None else f"depth {self.depth:g} m"
+            parts.append(f"surface z={self.surface_z:g} m, {depth}")
+        if self.current_profile is not None:
+            parts.append(f"{self.current_profile.kind} profile")
+        if self.waves:
+            parts.append(f"{len(self.waves)} wave{'s' if len(self.waves) > 1 else ''}")
         off = [k for k in _SWITCHES if not getattr(self, k)]
         if off:
             parts.append("off: " + ", ".join(off))
@@ -439,7 +664,81 @@ def schedule_arrays(env: Environment) -> tuple[np.ndarray, np.ndarray]:
     return times, scale
 
 
+# -------------------------------------------------------------------- packed flow field
+#: FLOW_HDR columns: still-surface z (m; +inf without a surface) | has a surface (0/1) | water
+#: depth d (m; -1 = deep) | g (m/s²) | wave components m | profile kind (0 uniform, 1 power,
+#: 2 table) | power exponent | stretching (0 none, 1 extrapolate, 2 wheeler) | table rows k
+#: | flow varies in space (0/1: waves or a profile)
+(F_SURF, F_HAS_SURF, F_DEPTH, F_G, F_NWAVES, F_PKIND, F_EXP, F_STRETCH, F_NPROF, F_VARYING) = range(
+    10
+)
+FLOW_HDR_LEN = 10
+
+
+def pack_flow(env: Environment | None) -> tuple:
+    """The flow field of ``env`` (None = no fluid) as read-only float arrays for the compiled
+    ``hydro/flow_nb.py`` and the NumPy methods, built once per environment:
+    ``(FLOW_HDR (FLOW_HDR_LEN,), WAVES (m, WAVE_COLS), PZ (k,), PV (k, 3), CURRENT (3,),
+    SCHED_T (j,), SCHED_S (j,))``; columns: F_* above, W_* in hydro/waves.py, PZ/PV in
+    hydro/profiles.py, the schedule as ``schedule_arrays``. Components of zero height are left
+    out of WAVES."""
+    if env is None:
+        env = Environment()
+    cached = env.__dict__.get("_flow")
+    if cached is not None:
+        return cached
+    HDR = np.zeros(FLOW_HDR_LEN)
+    HDR[F_SURF] = math.inf if env.surface_z is None else env.surface_z
+    HDR[F_HAS_SURF] = float(env.surface_z is not None)
+    HDR[F_DEPTH] = -1.0 if env.depth is None else env.depth
+    HDR[F_G] = -float(env.gravity[2])
+    waves = tuple(w for w in env.waves if w.height > 0.0)
+    WAVES = wave_table(waves, env.depth, HDR[F_G])
+    HDR[F_NWAVES] = WAVES.shape[0]
+    prof = env.current_profile
+    kind = P_UNIFORM if prof is None else (P_POWER if prof.kind == "power" else P_TABLE)
+    HDR[F_PKIND] = kind
+    HDR[F_EXP] = prof.exponent if kind == P_POWER else 0.0
+    HDR[F_STRETCH] = STRETCHING.index(env.wave_stretching)
+    if prof is None:
+        PZ, PV = np.zeros(1), np.array(env.current, dtype=float)[None, :]
+    else:
+        PZ, PV = prof.velocity_table(env.current)
+    HDR[F_NPROF] = PZ.shape[0]
+    HDR[F_VARYING] = float(env.has_flow_field)
+    ST, SS = schedule_arrays(env)
+    out = tuple(
+        _ro(np.ascontiguousarray(a, dtype=float)) for a in (HDR, WAVES, PZ, PV, env.current, ST, SS)
+    )
+    object.__setattr__(env, "_flow", out)
+    return out
+
+
 # -------------------------------------------------------------------- validation helpers
+def _points(p, dims, what: str) -> np.ndarray:
+    try:
+        arr = np.asarray(p, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} must be an array of numbers (m), got {p!r}") from None
+    dims = (dims,) if isinstance(dims, int) else dims
+    if arr.ndim < 1 or arr.shape[-1] not in dims:
+        want = " or ".join(f"(..., {d})" for d in dims)
+        raise InputError(f"{what} must have shape {want}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{what} must be finite (m)")
+    return arr
+
+
+def _time_values(t) -> np.ndarray:
+    try:
+        arr = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"time t must be numbers (s), got {t!r}") from None
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"time t must be finite (s), got {t!r}")
+    return arr
+
+
 def _vec3(v, where: str) -> np.ndarray:
     try:
         arr = np.array(v, dtype=float)
@@ -567,5 +866,23 @@ def _parse_value(key: str, value, source: str):
     if key == "name":
         if not isinstance(value, str):
             raise bad("a string")
+        return value
+    if key in ("surface_z", "depth"):
+        if value is not None and not _is_number(value):
+            raise bad("a number (m)")
+        return value
+    if key == "current_profile":
+        if value is None:
+            return None
+        if not isinstance(value, Mapping):
+            raise bad("a table with 'kind' ('power' or 'table')")
+        return dict(value)
+    if key == "waves":
+        if not isinstance(value, list | tuple) or not all(isinstance(w, Mapping) for w in value):
+            raise bad("a list of tables (height, period, direction_deg, phase)")
+        return [dict(w) for w in value]
+    if key == "wave_stretching":
+        if not isinstance(value, str):
+            raise bad(f"one of {', '.join(STRETCHING)}")
         return value
     raise AssertionError(key)  # pragma: no cover - every field is handled above

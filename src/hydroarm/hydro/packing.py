@@ -12,8 +12,10 @@
 - ``QP`` (Q, 2): Gauss-Legendre points as fractions of the length in [0, 1] and weights
   summing to 1, segment after segment;
 - ``TRE``, ``TCD``: every drag table's Reynolds numbers and C_d, flat;
-- ``ENV`` (ENV_LEN,): ρ | ν | drag on | buoyancy on | added mass on | Munk moment on | hydro on;
-- ``REMAX`` (m,): the largest Reynolds number each segment has met (the kernels write it).
+- ``ENV`` (ENV_LEN,): ρ | ν | drag on | buoyancy on | added mass on | Munk moment on | hydro on
+  | field mode (free surface, waves or a current profile: hydro/field_nb.py);
+- ``REMAX`` (m,): the largest Reynolds number each segment has met (the kernels write it);
+- ``FLOW``: the packed flow field (hydro/environment.py ``pack_flow``).
 
 The added mass is also added into the kernel rows' spatial inertias (``hydro_rows``) so that
 CRBA and ABA see M_RB + M_A; weight stays on the rigid mass alone.
@@ -55,8 +57,18 @@ LH_LEN = 78
 S_LMA, S_MID = 17, 26
 S_G, S_W1, S_W2 = 29, 30, 31
 SH_LEN = 32
-E_RHO, E_NU, E_DRAG, E_BUOY, E_AM, E_MUNK, E_ON = range(7)
-ENV_LEN = 7
+E_RHO, E_NU, E_DRAG, E_BUOY, E_AM, E_MUNK, E_ON, E_FIELD = range(8)
+ENV_LEN = 8
+
+
+def field_mode(env) -> bool:
+    """Whether ``env`` needs the field-mode kernels (hydro/field_nb.py): a free surface, waves
+    or a current profile."""
+    return bool(
+        env is not None
+        and env.density
+        and (env.surface_z is not None or env.waves or env.current_profile is not None)
+    )
 
 
 def _gauss(k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -85,6 +97,7 @@ def pack_hydro(model: Model, env) -> tuple:
             float(env.added_mass),
             float(env.munk_moment),
             1.0,
+            float(field_mode(env)),
         ]
         if env.added_mass:
             LH[:, L_MA : L_MA + 36] = added_mass_matrices(model, rho).reshape(n, 36)
@@ -138,7 +151,9 @@ def pack_hydro(model: Model, env) -> tuple:
         TRE, TCD = np.ones(1), np.ones(1)
     for a in (LH, SH, QP, TRE, TCD, ENV):
         a.setflags(write=False)
-    return (LH, SH, QP, TRE, TCD, ENV, np.zeros(max(m, 1)))
+    from hydroarm.hydro.environment import pack_flow
+
+    return (LH, SH, QP, TRE, TCD, ENV, np.zeros(max(m, 1)), pack_flow(env if on else None))
 
 
 def env_key(env) -> tuple:
@@ -152,6 +167,7 @@ def env_key(env) -> tuple:
         bool(env.buoyancy),
         bool(env.added_mass),
         bool(env.munk_moment),
+        field_mode(env),
     )
 
 
@@ -159,16 +175,19 @@ def hydro_arrays(model: Model, env) -> tuple:
     """``pack_hydro(model, env)`` built once per (model, environment values); the REMAX entry
     is fresh on every call, so callers can read what their own call met."""
     key = "hydro.arrays." + repr(env_key(env))
-    LH, SH, QP, TRE, TCD, ENV, _ = model.derived(key, lambda mdl: pack_hydro(mdl, env))
-    return (LH, SH, QP, TRE, TCD, ENV, np.zeros(max(SH.shape[0], 1)))
+    from hydroarm.hydro.environment import pack_flow
+
+    LH, SH, QP, TRE, TCD, ENV, _, _ = model.derived(key, lambda mdl: pack_hydro(mdl, env))
+    flow = pack_flow(env if env is not None and env.density else None)  # cached on env
+    return (LH, SH, QP, TRE, TCD, ENV, np.zeros(max(SH.shape[0], 1)), flow)
 
 
 def hydro_rows(model: Model, env) -> np.ndarray:
     """Kernel rows with M_RB + M_A as the spatial inertias (the rigid rows in vacuum)."""
     from hydroarm.dynamics.packing import kernel_rows
 
-    if env is None or not env.density or not env.added_mass:
-        return kernel_rows(model)
+    if env is None or not env.density or not env.added_mass or field_mode(env):
+        return kernel_rows(model)  # field mode adds the wetted added mass per state
     key = "hydro.rows." + repr(env_key(env))
 
     def build(mdl: Model) -> np.ndarray:

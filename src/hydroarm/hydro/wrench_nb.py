@@ -95,7 +95,7 @@ def white_speed(s, g, w1, w2):
 def drag_link(i, v, u, hyd, out):
     """out (6,) += the strip-theory drag wrench on link i (link coordinates, about its origin);
     v (6,) the link twist, u (3,) the current in link coordinates. Updates REMAX."""
-    LH, SH, QP, TRE, TCD, ENV, REMAX = hyd
+    LH, SH, QP, TRE, TCD, ENV, REMAX = hyd[0], hyd[1], hyd[2], hyd[3], hyd[4], hyd[5], hyd[6]
     rho = ENV[E_RHO]
     nu = ENV[E_NU]
     wx, wy, wz = v[0], v[1], v[2]
