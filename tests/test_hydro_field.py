@@ -195,3 +195,24 @@ def test_vertical_cylinder_in_a_wave_morison_by_hand():
         # the vehicle feels the arm's reaction: fluid force on the rod minus nothing else
         fx_vehicle = float(d.base_wrench_world[3])
         assert fx_vehicle == pytest.approx(Fx, rel=2e-3, abs=1e-7)
+
+
+def test_simulation_in_waves_feels_them():
+    """The seed scenario near a wavy surface: the run completes and the held torque carries
+    the wave period (3 s) that still water does not."""
+    waves = [
+        "duration=6",
+        "environment.surface_z=0.3",
+        "environment.depth=30",
+        "environment.waves=[{height=0.6, period=3.0}]",
+    ]
+    r = hydroarm.simulate(hydroarm.load_scenario("seed", overrides=waves))
+    still = hydroarm.simulate(hydroarm.load_scenario("seed", overrides=["duration=6"]))
+    assert r.complete
+    d = r.tau - still.tau
+    assert np.abs(d).max() > 1e-3
+    # the difference oscillates with the wave: its spectrum peaks near 1/3 Hz on joint 1
+    x = d[:, 0] - d[:, 0].mean()
+    f = np.fft.rfftfreq(x.size, d=r.t[1] - r.t[0])
+    peak = f[1:][np.argmax(np.abs(np.fft.rfft(x))[1:])]
+    assert abs(peak - 1 / 3.0) < 0.1

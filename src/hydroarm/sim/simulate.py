@@ -92,11 +92,12 @@ def prepare(sc) -> _Prepared:
 
 
 def _base_rows(sc, env, k0: int, k1: int) -> np.ndarray:
-    """Base arrays per half step of steps k0 … k1 (one row when nothing varies in time)."""
+    """Base arrays per half step of steps k0 … k1 (one row when nothing varies in time: a
+    fixed base in a steady flow without waves)."""
     from hydroarm.base_motion import FixedBase
     from hydroarm.dynamics.api import base_array
 
-    steady = env is None or not env.density or env.current_schedule is None
+    steady = env is None or not env.density or (env.current_schedule is None and not env.has_waves)
     if isinstance(sc.base, FixedBase) and steady:
         return base_array(sc.base, 0.0, 1, env)
     h = np.arange(2 * (k1 - k0) + 1)
