@@ -310,20 +310,24 @@ def forward_dynamics(
 
 
 def static_environment(env):
-    """``env`` with still water and no drag: what gravity_torque sees (weight and buoyancy)."""
+    """``env`` with still water and no drag: what gravity_torque sees (weight and buoyancy;
+    with a free surface, the still surface at surface_z)."""
     env = as_environment(env)
     if env is None or not env.density:
         return env
-    return env.with_(current=(0.0, 0.0, 0.0), current_schedule=None, drag=False)
+    return env.with_(
+        current=(0.0, 0.0, 0.0), current_schedule=None, drag=False, waves=(), current_profile=None
+    )
 
 
-def gravity_torque(model: Model, q, env=None, base=None) -> np.ndarray:
+def gravity_torque(model: Model, q, env=None, base=None, t=0.0) -> np.ndarray:
     """Torques that hold the arm still against gravity and, in a fluid, buoyancy: G(q) (n,)
-    or (N, n). The base motion's pose at t = 0 sets the direction of gravity."""
+    or (N, n). The base motion's pose at ``t`` sets the direction of gravity (and, with a free
+    surface, how deep the arm is)."""
     (Q,), single = _states(model, [("q", q)])
     Z = np.zeros_like(Q)
     bm = as_base_motion(base)
-    pose = bm.state(0.0).pose
+    pose = bm.state(float(t)).pose
     return inverse_dynamics(
         model,
         Q[0] if single else Q,
