@@ -15,6 +15,7 @@ from hydroarm.cli import (  # noqa: F401  (importing a command module registers 
     grip_cmd,
     kinematics_cmd,
     model_cmd,
+    paper_cmd,
     simulate_cmd,
     trajectory_cmd,
 )

@@ -53,11 +53,14 @@ def _print_summary(result, out: Path, files: list[Path]) -> None:
         f"{result.scenario_name}: {result.model_name}, {result.duration:g} s, "
         f"{result.samples} samples -> {out}"
     )
-    click.echo(f"tracking error RMS [rad]   {vec(result.tracking_rms, 4)}")
-    click.echo(f"tracking error max [rad]   {vec(result.tracking_max, 4)}")
-    final = s.get("final_error")
-    if final is not None:
-        click.echo(f"final error [rad]          {vec(final, 4)}")
+    if result.meta.get("mode") == "prescribed":
+        click.echo("prescribed motion: inverse dynamics along it (no tracking error)")
+    else:
+        click.echo(f"tracking error RMS [rad]   {vec(result.tracking_rms, 4)}")
+        click.echo(f"tracking error max [rad]   {vec(result.tracking_max, 4)}")
+        final = s.get("final_error")
+        if final is not None:
+            click.echo(f"final error [rad]          {vec(final, 4)}")
     limits = result.effort_limits
     peak = result.peak_tau
     line = f"peak torque [N·m]          {vec(peak, 4)}"

@@ -134,6 +134,14 @@ class LimitSpec:
 
 
 @dataclass(frozen=True)
+class PrescribedSpec:
+    """Options of a prescribed-motion run (``mode = "prescribed"``): ``friction`` includes the
+    joints' viscous and Coulomb friction in the torques (the model's; off = ideal joints)."""
+
+    friction: bool = True
+
+
+@dataclass(frozen=True)
 class OutputSpec:
     """What a run writes: samples at ``rate_hz`` (Hz), ``plots`` (PNG), ``svg`` copies, into
     ``directory`` (relative to the working directory unless absolute)."""
@@ -151,7 +159,10 @@ class Scenario:
 
     ``duration`` and ``dt`` in s; ``integrator`` "rk4" | "euler" (semi-implicit) |
     "adaptive" (``rtol``, ``atol``); ``q0`` (n,) rad (m), ``qd0`` (n,) rad/s (m/s);
-    ``environment`` None = vacuum. Equality compares everything but ``source``.
+    ``environment`` None = vacuum. ``mode`` "simulate" (integrate under the controller) or
+    "prescribed" (the trajectory and the base motion are the motion; inverse dynamics gives
+    the torques, hydroarm.sim.prescribed; ``prescribed`` holds its options). Equality
+    compares everything but ``source``.
     """
 
     name: str
@@ -172,6 +183,8 @@ class Scenario:
     limits: LimitSpec
     output: OutputSpec
     data: dict[str, Any]
+    mode: str = "simulate"
+    prescribed: PrescribedSpec = PrescribedSpec()
 
     @property
     def steps(self) -> int:
@@ -223,6 +236,8 @@ class Scenario:
             and np.array_equal(self.qd0, other.qd0)
             and self.limits == other.limits
             and self.output == other.output
+            and self.mode == other.mode
+            and self.prescribed == other.prescribed
         )
 
     __hash__ = None  # type: ignore[assignment]
@@ -230,8 +245,8 @@ class Scenario:
     def __repr__(self) -> str:
         return (
             f"Scenario(name={self.name!r}, model={self.model.name!r}, "
-            f"duration={self.duration:g} s, dt={self.dt:g} s, integrator={self.integrator!r}, "
-            f"controller={self.controller.kind!r})"
+            f"mode={self.mode!r}, duration={self.duration:g} s, dt={self.dt:g} s, "
+            f"integrator={self.integrator!r}, controller={self.controller.kind!r})"
         )
 
 
@@ -244,6 +259,19 @@ class Hold(PiecewisePolynomial):
         q = np.asarray(q, dtype=float)
         c = np.zeros((1, q.size, 4))
         c[0, :, 0] = q
+        super().__init__([0.0, float(duration)], c)
+
+
+class ConstantJointAcceleration(PiecewisePolynomial):
+    """From ``q0`` (n,) rad (m) and ``qd0`` (n,) rad/s (m/s) at t = 0, constant accelerations
+    ``qdd`` (n,) rad/s² (m/s²) for ``duration`` s: q = q0 + qd0 t + qdd t²/2 (then held)."""
+
+    kind = "constant_acceleration"
+
+    def __init__(self, q0, qd0, qdd, duration: float):
+        rows = [np.asarray(x, dtype=float) for x in (q0, qd0, qdd)]
+        c = np.zeros((1, rows[0].size, 3))
+        c[0, :, 0], c[0, :, 1], c[0, :, 2] = rows[0], rows[1], 0.5 * rows[2]
         super().__init__([0.0, float(duration)], c)
 
 
@@ -537,7 +565,7 @@ class _Builder:
         base, base_data = self._base(spec.base)
         initial_q = self._vector(spec.initial, "q", "initial")
         initial_qd = self._vector(spec.initial, "qd", "initial", angles=False)
-        traj, traj_data = self._trajectory(traj_spec, spec.duration, initial_q)
+        traj, traj_data = self._trajectory(traj_spec, spec.duration, initial_q, initial_qd)
         steps = self._steps(spec.duration, spec.dt)
         ctrl, ctrl_data = self._controller(spec.controller, spec.dt, model, env)
         name = spec.name if spec.name is not None else self.default_name
@@ -551,9 +579,13 @@ class _Builder:
         assert traj is not None and ctrl is not None and out is not None
 
         q0 = np.array(initial_q if initial_q is not None else traj.sample(0.0).q, dtype=float)
-        qd0 = np.array(initial_qd if initial_qd is not None else np.zeros(self.n), dtype=float)
+        # at rest by default; in prescribed mode the motion's own start velocity
+        rest = traj.sample(0.0).qd if spec.mode == "prescribed" else np.zeros(self.n)
+        qd0 = np.array(initial_qd if initial_qd is not None else rest, dtype=float)
         if limits.enforce and initial_q is None:
             self._check_in_limits(q0, "initial.q (the trajectory at t = 0)")
+        if spec.mode == "prescribed":
+            self._check_prescribed_start(traj, initial_q, initial_qd)
         P.raise_if_any()
         for a in (q0, qd0):
             a.setflags(write=False)
@@ -562,6 +594,7 @@ class _Builder:
             "name": name,
             "description": spec.description,
             "model": model_ref,
+            "mode": spec.mode,
             "duration": spec.duration,
             "dt": spec.dt,
             "integrator": spec.integrator,
@@ -577,6 +610,7 @@ class _Builder:
                 "stiffness": limits.stiffness,
                 "damping": limits.damping,
             },
+            "prescribed": {"friction": spec.prescribed.friction},
             "output": out_data,
         }
         return Scenario(
@@ -598,7 +632,30 @@ class _Builder:
             limits=limits,
             output=out,
             data=data,
+            mode=spec.mode,
+            prescribed=PrescribedSpec(friction=bool(spec.prescribed.friction)),
         )
+
+    def _check_prescribed_start(
+        self,
+        traj: PiecewisePolynomial,
+        initial_q: list[float] | None,
+        initial_qd: list[float] | None,
+    ) -> None:
+        """In prescribed mode the trajectory is the motion: an ``[initial]`` state must be its
+        state at t = 0 (to 1e-12), else it is a mistake."""
+        start = traj.sample(0.0)
+        for key, given, value in (("q", initial_q, start.q), ("qd", initial_qd, start.qd)):
+            if given is None:
+                continue
+            bad = np.flatnonzero(np.abs(np.asarray(given) - value) > 1e-12)
+            if bad.size:
+                i = int(bad[0])
+                self.P.add(
+                    f"initial.{key}[{i}]",
+                    f"{given[i]:.6g} differs from the prescribed motion at t = 0 ({value[i]:.6g}); "
+                    'with mode = "prescribed" the trajectory is the motion: leave [initial] out',
+                )
 
     # -------------------------------------------------------------- model
     def _from_override(self, key: str) -> bool:
@@ -790,7 +847,11 @@ class _Builder:
             return None
 
     def _trajectory(
-        self, t: Any, duration: float, initial_q: list[float] | None
+        self,
+        t: Any,
+        duration: float,
+        initial_q: list[float] | None,
+        initial_qd: list[float] | None = None,
     ) -> tuple[PiecewisePolynomial | None, dict]:
         """(trajectory, its table for ``data``, every default filled in, angles in rad)."""
         data: dict[str, Any] = {"type": t.type}
@@ -835,6 +896,15 @@ class _Builder:
                     traj = trapezoidal(q0, qf, t.tf, t.qd_max, t.qdd_max)
             elif t.type == "via_points":
                 traj = self._via_points(t, data)
+            elif t.type == "constant_acceleration":
+                q0 = vec(t, "q0", "trajectory")
+                qd0 = vec(t, "qd0", "trajectory")
+                qdd = vec(t, "qdd", "trajectory", required=True)
+                if len(self.P.lines) == failed:
+                    q0 = q0 if q0 is not None else (initial_q or [0.0] * n)
+                    qd0 = qd0 if qd0 is not None else (initial_qd or [0.0] * n)
+                    data.update(q0=list(q0), qd0=list(qd0), qdd=list(qdd))
+                    traj = ConstantJointAcceleration(q0, qd0, qdd, duration)
             else:  # hold
                 q = vec(t, "q", "trajectory")
                 if q is None and len(self.P.lines) == failed:
@@ -1113,10 +1183,12 @@ def _toml_value(v: Any) -> str:
 
 
 __all__ = [
+    "ConstantJointAcceleration",
     "ControllerSpec",
     "Hold",
     "LimitSpec",
     "OutputSpec",
+    "PrescribedSpec",
     "Scenario",
     "ScenarioError",
     "apply_overrides",

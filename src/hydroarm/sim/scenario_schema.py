@@ -6,7 +6,8 @@ checks that need the model (vector lengths, joint limits) or several keys at onc
 rates) are in :mod:`hydroarm.sim.scenario`, which also turns the tables into objects.
 
 Angles are in radians, or in degrees through keys ending in ``_deg`` (``rpy_deg``, ``q0_deg``,
-``points_deg``); giving both forms of one angle is an error. Velocities are always rad/s (m/s).
+``points_deg``); giving both forms of one angle is an error. Velocities are rad/s (m/s), except
+the ``constant_acceleration`` trajectory's ``qd0_deg`` (deg/s) and ``qdd_deg`` (deg/s²).
 """
 
 from __future__ import annotations
@@ -42,6 +43,9 @@ NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$"
 INTEGRATORS = ("rk4", "euler", "adaptive")
 BASE_TYPES = ("fixed", "constant_velocity", "constant_acceleration")
 CONTROLLER_TYPES = ("pd", "pd_gravity", "computed_torque", "none")
+#: "simulate": integrate the arm under its controller; "prescribed": the joint and base motion
+#: are given and inverse dynamics gives the torques (ADAMS' kinematic analysis).
+MODES = ("simulate", "prescribed")
 
 
 def _real(v: Any) -> float:
@@ -223,6 +227,24 @@ class HoldTrajectory(_TrajectoryTable):
         return self
 
 
+class ConstantAccelerationTrajectory(_TrajectoryTable):
+    """From ``q0`` (rad) and ``qd0`` (rad/s) at t = 0, constant joint accelerations ``qdd``
+    (rad/s²) for the whole run; ``_deg`` forms in deg, deg/s and deg/s²."""
+
+    type: Literal["constant_acceleration"]
+    q0: Vector | None = None
+    q0_deg: Vector | None = None
+    qd0: Vector | None = None
+    qd0_deg: Vector | None = None
+    qdd: Vector | None = None
+    qdd_deg: Vector | None = None
+
+    @model_validator(mode="after")
+    def _angles(self) -> ConstantAccelerationTrajectory:
+        _one_form(self, "q0", "qd0", "qdd")
+        return self
+
+
 #: The ``[trajectory]`` table's schema for each ``type``.
 TRAJECTORY_TYPES: dict[str, type[_TrajectoryTable]] = {
     "paper": PaperTrajectory,
@@ -231,6 +253,7 @@ TRAJECTORY_TYPES: dict[str, type[_TrajectoryTable]] = {
     "trapezoid": TrapezoidTrajectory,
     "via_points": ViaPointsTrajectory,
     "hold": HoldTrajectory,
+    "constant_acceleration": ConstantAccelerationTrajectory,
 }
 
 
@@ -272,6 +295,12 @@ class LimitsTable(_Strict):
     damping: NonNegative = 50.0
 
 
+class PrescribedTable(_Strict):
+    """Options of ``mode = "prescribed"``: include the joints' friction in the torques."""
+
+    friction: StrictBool = True
+
+
 class OutputTable(_Strict):
     """What a run writes: sample rate (Hz), plots, SVG copies, the directory."""
 
@@ -288,6 +317,7 @@ class ScenarioFile(_Strict):
     name: Name | None = None
     description: StrictStr = ""
     model: Annotated[StrictStr, Field(min_length=1)]
+    mode: Literal["simulate", "prescribed"] = "simulate"
     duration: Positive
     dt: Positive = 1.0e-3
     integrator: Literal["rk4", "euler", "adaptive"] = "rk4"
@@ -299,4 +329,5 @@ class ScenarioFile(_Strict):
     controller: ControllerTable | None = None
     initial: InitialTable = InitialTable()
     limits: LimitsTable = LimitsTable()
+    prescribed: PrescribedTable = PrescribedTable()
     output: OutputTable = OutputTable()

@@ -415,6 +415,10 @@ def simulate(scenario, progress: Callable[[float], None] | None = None):
     from hydroarm.sim.scenario import Scenario, load_scenario
 
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    if sc.mode == "prescribed":
+        from hydroarm.sim.prescribed import run_prescribed
+
+        return run_prescribed(sc, progress)
     t0 = time.perf_counter()
     if sc.integrator == "adaptive":
         t, X, TAU, STOP, EV, status, k, x = run_adaptive(sc, progress)
