@@ -19,7 +19,8 @@ from common import per_call, pinocchio_model, report
 from hydroarm.dynamics.aba import aba, aba_batch
 from hydroarm.dynamics.crba import crba
 from hydroarm.dynamics.packing import kernel_rows
-from hydroarm.dynamics.rnea import BASE_LEN, rnea, rnea_batch
+from hydroarm.dynamics.packing import BASE_LEN
+from hydroarm.dynamics.rnea import rnea, rnea_batch
 from hydroarm.hydro.packing import hydro_arrays
 from hydroarm.model.random import random_model
 

@@ -3,9 +3,10 @@
 Body i's frame is joint i's frame (hinge/slide about its z axis at its origin); relative to the
 previous body it sits at B_{i-1} A_i (T_base A_1 for the first), so MuJoCo's joint motion is
 hydroarm's J(q). Inertials and cylinder geoms are moved from the link frame by B_i. Geoms carry
-MuJoCo's ellipsoid fluid model (``fluidshape="ellipsoid"``); the option sets the fluid's density
-and dynamic viscosity. Joint damping is the model's viscous friction (MuJoCo has no smooth
-Coulomb term). Gravity compensation (PD + G) is MuJoCo's ``gravcomp``.
+MuJoCo's ellipsoid fluid model (``fluidshape="ellipsoid"``, optionally with ``fluidcoef``), or
+none (``fluidshape="none"``: MuJoCo then applies its inertia-box model to each body); the option
+sets the fluid's density and dynamic viscosity. Joint damping is the model's viscous friction
+(MuJoCo has no smooth Coulomb term). Gravity compensation (PD + G) is MuJoCo's ``gravcomp``.
 """
 
 from __future__ import annotations
@@ -33,8 +34,21 @@ def mjcf(
     dt: float = 1e-3,
     gravcomp: bool = True,
     integrator: str = "RK4",
+    *,
+    fluidshape: str = "ellipsoid",
+    fluidcoef=None,
 ) -> str:
-    """The MJCF text of ``model`` (hydroarm Model) in a fluid (kg/m³, Pa·s)."""
+    """The MJCF text of ``model`` (hydroarm Model) in a fluid (kg/m³, Pa·s). ``fluidshape``:
+    "ellipsoid" or "none" (inertia-box model); ``fluidcoef``: the ellipsoid model's five
+    coefficients (blunt drag, slender drag, angular drag, Kutta lift, Magnus lift), None for
+    MuJoCo's defaults."""
+    if fluidshape not in ("ellipsoid", "none"):
+        raise ValueError(f"fluidshape must be 'ellipsoid' or 'none', got {fluidshape!r}")
+    fluid = ""
+    if fluidshape == "ellipsoid":
+        fluid = ' fluidshape="ellipsoid"'
+        if fluidcoef is not None:
+            fluid += f' fluidcoef="{_vec(fluidcoef)}"'
     P = model.packed
     parts = [
         f'<mujoco model="{model.name}">',
@@ -67,8 +81,8 @@ def mjcf(
             b = B[:3, :3] @ P.seg_end[k] + B[:3, 3]
             parts.append(
                 f'<geom type="cylinder" fromto="{_vec(a)} {_vec(b)}" '
-                f'size="{0.5 * P.seg_diameter[k]:.17g}" mass="0" contype="0" conaffinity="0" '
-                'fluidshape="ellipsoid"/>'
+                f'size="{0.5 * P.seg_diameter[k]:.17g}" mass="0" contype="0" conaffinity="0"'
+                f"{fluid}/>"
             )
         closers.append("</body>")
         prev_B = B

@@ -216,3 +216,30 @@ def test_simulation_in_waves_feels_them():
     f = np.fft.rfftfreq(x.size, d=r.t[1] - r.t[0])
     peak = f[1:][np.argmax(np.abs(np.fft.rfft(x))[1:])]
     assert abs(peak - 1 / 3.0) < 0.1
+
+
+def test_buoyancy_overrides_and_links_without_segments_under_a_surface():
+    """Submerged, field mode keeps the model's buoyancy overrides exactly (as the uniform
+    path); a link with a buoyancy volume but no segments is buoyant under the surface only."""
+    from hydroarm.model.random import random_model_dict
+
+    d = random_model_dict(3, seed=4, prismatic=0.0)
+    d["links"][1]["hydro"] = {"buoyancy_volume": 2e-3, "buoyancy_center": [0.05, 0.01, 0.0]}
+    d["links"][2].setdefault("hydro", {})
+    d["links"][2]["hydro"]["buoyancy_volume"] = 1.5e-3
+    d["links"][2]["hydro"]["buoyancy_center"] = [0.02, 0.0, 0.03]
+    d.pop("payload", None)
+    m = build_model(d, "test:overrides")
+    Q = np.random.default_rng(3).uniform(-1, 1, (4, 3))
+    deep = SEA.with_(surface_z=20.0)
+    np.testing.assert_allclose(
+        hydroarm.gravity_torque(m, Q, env=deep), hydroarm.gravity_torque(m, Q, env=SEA), atol=1e-12
+    )
+    dry = SEA.with_(surface_z=-20.0)
+    np.testing.assert_allclose(
+        hydroarm.gravity_torque(m, Q, env=dry), hydroarm.gravity_torque(m, Q), atol=1e-12
+    )
+    wavy = SEA.with_(surface_z=0.1, waves=[WAVE], depth=15.0)
+    parts = hydro_breakdown(m, Q, np.zeros_like(Q), np.zeros_like(Q), wavy, t=0.7)
+    total = sum(v for k, v in parts.as_dict().items() if k != "total")
+    np.testing.assert_allclose(total, parts.total, atol=1e-10)

@@ -231,10 +231,20 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
             hm = frac[:, None] * (gm @ mA.T)
             out["munk"][:, i, :3] += np.cross(gm, hm)
     if env.buoyancy:
-        scale = np.where(vfull > 0, LH[:, L_RHOV] / np.where(vfull > 0, vfull, 1.0), 1.0)
-        ok = vb > 0
-        c = np.where(ok[..., None], bm / np.where(ok, vb, 1.0)[..., None], 0.0)
-        out["buoyancy"] = _point_wrench(c, -(vb * scale)[..., None] * G)
+        # as hydro/field_nb.py: all wet -> the model's volume and centre; partly wet -> the
+        # wetted axes' centroid, volume scaled; no segments -> all or nothing at the CoB
+        rhoV, cob = LH[:, L_RHOV], LH[:, L_COB : L_COB + 3]
+        allwet = vb >= vfull * (1.0 - 1e-15)
+        part = (vb > 0) & ~allwet
+        c = np.where(part[..., None], bm / np.where(vb > 0, vb, 1.0)[..., None], cob)
+        rv = np.where(allwet, rhoV, np.where(part, vb * rhoV / np.where(vfull > 0, vfull, 1), 0))
+        noseg = vfull == 0.0
+        if noseg.any():
+            cobw = np.einsum("tnij,nj->tni", R, cob) + p
+            s0c, s1c = wetted_interval(cobw, cobw, env, tcol[:, None])
+            rv = np.where(noseg, np.where(s1c > s0c, rhoV, 0.0), rv)
+            c = np.where(noseg[:, None], cob, c)
+        out["buoyancy"] = _point_wrench(c, -rv[..., None] * G)
     if env.added_mass:
         out["am"] = np.einsum("tnij,tnj->tni", DM, A)
         cobw = np.einsum("tnij,nj->tni", R, LH[:, L_COB : L_COB + 3]) + p

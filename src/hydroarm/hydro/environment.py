@@ -19,7 +19,7 @@ The flow field (current profile × schedule + waves) at any world point::
 
 This module imports NumPy only; the compiled helpers for the kernels live in
 ``hydroarm.hydro.schedule_nb`` (``current_at``), ``hydroarm.hydro.flow_nb`` (``flow_at``,
-``eta_at`` on the ``pack_flow`` arrays) and ``hydroarm.hydro.surface`` (segment clipping).
+``eta_at`` on the ``pack_flow`` array) and ``hydroarm.hydro.surface`` (segment clipping).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -39,7 +39,17 @@ from hydroarm.hydro.profiles import (
     CurrentProfile,
     profile_current,
 )
-from hydroarm.hydro.waves import MAX_WAVES, STRETCHING, Wave, elevation, kinematics, wave_table
+from hydroarm.hydro.waves import (
+    MAX_WAVES,
+    STRETCHING,
+    W_A,
+    W_K,
+    WAVE_COLS,
+    Wave,
+    elevation,
+    kinematics,
+    wave_table,
+)
 from hydroarm.validation import InputError
 
 # ITTC 7.5-02-01-03 (2011), Table 3: standard seawater (absolute salinity 35.16504 g/kg) at
@@ -406,7 +416,7 @@ class Environment:
     def wave_numbers(self) -> np.ndarray:
         """k (m,) (rad/m) of the wave components with a nonzero height, in order, from
         ω² = g k tanh(k d)."""
-        return pack_flow(self)[1][:, 1].copy()
+        return flow_views(pack_flow(self)).waves[:, W_K].copy()
 
     # ---------------------------------------------------------------- flow field
     def flow(self, points, t=0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -417,7 +427,7 @@ class Environment:
         ``submerged``)."""
         P = _points(points, 3, "points")
         tt = _time_values(t)
-        HDR, WAVES, PZ, PV, CUR, ST, SS = pack_flow(self)
+        HDR, WAVES, PZ, PV, CUR, ST, SS = flow_views(pack_flow(self))
         s, ds = _schedule_eval(ST, SS, tt.ravel())
         s, ds = s.reshape(tt.shape), ds.reshape(tt.shape)
         zr = P[..., 2] - self.surface_z if self.surface_z is not None else P[..., 2]
@@ -450,7 +460,7 @@ class Environment:
         waves. The surface is at world z = surface_z + η."""
         P = _points(xy, (2, 3), "xy")
         tt = _time_values(t)
-        WAVES = pack_flow(self)[1]
+        WAVES = flow_views(pack_flow(self)).waves
         if WAVES.shape[0] == 0:
             return np.zeros(np.broadcast_shapes(P.shape[:-1], tt.shape))
         return elevation(WAVES, P[..., 0], P[..., 1], tt)
@@ -665,25 +675,53 @@ def schedule_arrays(env: Environment) -> tuple[np.ndarray, np.ndarray]:
 
 
 # -------------------------------------------------------------------- packed flow field
-#: FLOW_HDR columns: still-surface z (m; +inf without a surface) | has a surface (0/1) | water
-#: depth d (m; -1 = deep) | g (m/s²) | wave components m | profile kind (0 uniform, 1 power,
-#: 2 table) | power exponent | stretching (0 none, 1 extrapolate, 2 wheeler) | table rows k
-#: | flow varies in space (0/1: waves or a profile)
-(F_SURF, F_HAS_SURF, F_DEPTH, F_G, F_NWAVES, F_PKIND, F_EXP, F_STRETCH, F_NPROF, F_VARYING) = range(
-    10
-)
-FLOW_HDR_LEN = 10
+#: The packed flow field is ONE read-only float64 array (a plain array argument: flow_at took
+#: about a third of the time of a 7-array tuple version). Header columns (FLOW_HDR_LEN):
+#: F_SURF still-surface z (m; +inf without a surface) | F_HAS_SURF (0/1) | F_DEPTH water depth
+#: d (m; -1 = deep) | F_G g (m/s²) | F_NWAVES components m | F_PKIND profile kind (0 uniform,
+#: 1 power, 2 table) | F_EXP power exponent | F_STRETCH (0 none, 1 extrapolate, 2 wheeler)
+#: | F_NPROF table rows k | F_NSCHED schedule points j | F_VARYING flow varies in space (0/1)
+#: | F_CUR current (3, m/s, world, before the schedule) | F_OWAVES, F_OPZ, F_OPV, F_OST, F_OSS
+#: offsets of the blocks that follow | F_AMP Σ a (m), the largest |η|. The blocks: WAVES
+#: (m × WAVE_COLS, row-major; hydro/waves.py), PZ (k) depth below the still surface (m), PV
+#: (k × 3) current there (m/s), schedule times (j, s) and scales (j).
+(
+    F_SURF,
+    F_HAS_SURF,
+    F_DEPTH,
+    F_G,
+    F_NWAVES,
+    F_PKIND,
+    F_EXP,
+    F_STRETCH,
+    F_NPROF,
+    F_NSCHED,
+    F_VARYING,
+    F_CUR,
+) = range(12)
+F_OWAVES, F_OPZ, F_OPV, F_OST, F_OSS, F_AMP = range(14, 20)
+FLOW_HDR_LEN = 20
 
 
-def pack_flow(env: Environment | None) -> tuple:
-    """The flow field of ``env`` (None = no fluid) as read-only float arrays for the compiled
-    ``hydro/flow_nb.py`` and the NumPy methods, built once per environment:
-    ``(FLOW_HDR (FLOW_HDR_LEN,), WAVES (m, WAVE_COLS), PZ (k,), PV (k, 3), CURRENT (3,),
-    SCHED_T (j,), SCHED_S (j,))``; columns: F_* above, W_* in hydro/waves.py, PZ/PV in
-    hydro/profiles.py, the schedule as ``schedule_arrays``. Components of zero height are left
-    out of WAVES."""
+class FlowViews(NamedTuple):
+    """Read-only NumPy views of a packed flow array's blocks (``flow_views``)."""
+
+    hdr: np.ndarray
+    waves: np.ndarray
+    pz: np.ndarray
+    pv: np.ndarray
+    current: np.ndarray
+    times: np.ndarray
+    scale: np.ndarray
+
+
+def pack_flow(env: Environment | None) -> np.ndarray:
+    """The flow field of ``env`` (None = no fluid) as one read-only float64 array for the
+    compiled ``hydro/flow_nb.py`` and ``hydro/surface.py`` (layout above; ``flow_views`` gives
+    its blocks), built once per environment and cached on it. Components of zero height are
+    left out of WAVES."""
     if env is None:
-        env = Environment()
+        env = _NO_FLUID
     cached = env.__dict__.get("_flow")
     if cached is not None:
         return cached
@@ -695,6 +733,7 @@ def pack_flow(env: Environment | None) -> tuple:
     waves = tuple(w for w in env.waves if w.height > 0.0)
     WAVES = wave_table(waves, env.depth, HDR[F_G])
     HDR[F_NWAVES] = WAVES.shape[0]
+    HDR[F_AMP] = float(np.sum(WAVES[:, W_A]))
     prof = env.current_profile
     kind = P_UNIFORM if prof is None else (P_POWER if prof.kind == "power" else P_TABLE)
     HDR[F_PKIND] = kind
@@ -705,13 +744,34 @@ def pack_flow(env: Environment | None) -> tuple:
     else:
         PZ, PV = prof.velocity_table(env.current)
     HDR[F_NPROF] = PZ.shape[0]
-    HDR[F_VARYING] = float(env.has_flow_field)
     ST, SS = schedule_arrays(env)
-    out = tuple(
-        _ro(np.ascontiguousarray(a, dtype=float)) for a in (HDR, WAVES, PZ, PV, env.current, ST, SS)
-    )
+    HDR[F_NSCHED] = ST.shape[0]
+    HDR[F_VARYING] = float(env.has_flow_field)
+    HDR[F_CUR : F_CUR + 3] = env.current
+    blocks = (WAVES.ravel(), PZ, PV.ravel(), ST, SS)
+    off = FLOW_HDR_LEN
+    for col, b in zip((F_OWAVES, F_OPZ, F_OPV, F_OST, F_OSS), blocks, strict=True):
+        HDR[col] = off
+        off += b.shape[0]
+    out = _ro(np.concatenate([HDR, *blocks]))
     object.__setattr__(env, "_flow", out)
     return out
+
+
+def flow_views(flow: np.ndarray) -> FlowViews:
+    """The blocks of a packed flow array as read-only views: header (FLOW_HDR_LEN,), waves
+    (m, WAVE_COLS), PZ (k,), PV (k, 3), current (3,), schedule times (j,) and scale (j,)."""
+    m, k, j = int(flow[F_NWAVES]), int(flow[F_NPROF]), int(flow[F_NSCHED])
+    ow, oz, ov, ot, os_ = (int(flow[c]) for c in (F_OWAVES, F_OPZ, F_OPV, F_OST, F_OSS))
+    return FlowViews(
+        flow[:FLOW_HDR_LEN],
+        flow[ow : ow + m * WAVE_COLS].reshape(m, WAVE_COLS),
+        flow[oz : oz + k],
+        flow[ov : ov + 3 * k].reshape(k, 3),
+        flow[F_CUR : F_CUR + 3],
+        flow[ot : ot + j],
+        flow[os_ : os_ + j],
+    )
 
 
 # -------------------------------------------------------------------- validation helpers
@@ -886,3 +946,6 @@ def _parse_value(key: str, value, source: str):
             raise bad(f"one of {', '.join(STRETCHING)}")
         return value
     raise AssertionError(key)  # pragma: no cover - every field is handled above
+
+
+_NO_FLUID = Environment()

@@ -269,18 +269,33 @@ def field_link_wrench(i, v, gi, Rw, pw, t, hyd, out, dM, W):
             out[0] += gy * hz - gz * hy
             out[1] += gz * hx - gx * hz
             out[2] += gx * hy - gy * hx
-    # buoyancy: the segments' wetted volume, scaled to the model's buoyancy volume
-    if ENV[E_BUOY] != 0.0 and vb > 0.0:
-        scale = LH[i, L_RHOV] / vfull if vfull > 0.0 else 1.0
-        cx, cy, cz = bmx / vb, bmy / vb, bmz / vb
-        rv = vb * scale
-        fbx, fby, fbz = -rv * gi[0], -rv * gi[1], -rv * gi[2]
-        out[0] += cy * fbz - cz * fby
-        out[1] += cz * fbx - cx * fbz
-        out[2] += cx * fby - cy * fbx
-        out[3] += fbx
-        out[4] += fby
-        out[5] += fbz
+    # buoyancy: the model's (volume, centre) when every segment is under water (overrides
+    # included, as in hydro/wrench_nb.py); partly wet: the wetted axes' centroid with the
+    # segments' wetted volume scaled to the model's; no segments: all or nothing by whether
+    # the centre of buoyancy is under the (local) surface
+    if ENV[E_BUOY] != 0.0 and LH[i, L_RHOV] > 0.0:
+        rv = 0.0
+        cx, cy, cz = 0.0, 0.0, 0.0
+        if vfull == 0.0:
+            cx, cy, cz = LH[i, L_COB], LH[i, L_COB + 1], LH[i, L_COB + 2]
+            zw = pw[2] + Rw[2, 0] * cx + Rw[2, 1] * cy + Rw[2, 2] * cz
+            s0, s1 = wet_interval(0.0, 0.0, zw, 0.0, 0.0, zw, t, FLOW)
+            if s1 > s0:
+                rv = LH[i, L_RHOV]
+        elif vb >= vfull * (1.0 - 1e-15):
+            cx, cy, cz = LH[i, L_COB], LH[i, L_COB + 1], LH[i, L_COB + 2]
+            rv = LH[i, L_RHOV]
+        elif vb > 0.0:
+            cx, cy, cz = bmx / vb, bmy / vb, bmz / vb
+            rv = vb * LH[i, L_RHOV] / vfull
+        if rv > 0.0:
+            fbx, fby, fbz = -rv * gi[0], -rv * gi[1], -rv * gi[2]
+            out[0] += cy * fbz - cz * fby
+            out[1] += cz * fbx - cx * fbz
+            out[2] += cx * fby - cy * fbx
+            out[3] += fbx
+            out[4] += fby
+            out[5] += fbz
     if am:
         # Kirchhoff velocity terms with the flow at the centre of buoyancy
         cx, cy, cz = LH[i, L_COB], LH[i, L_COB + 1], LH[i, L_COB + 2]

@@ -9,6 +9,8 @@ surface z = surface_z + η(x, y, t):
   fixed number (``CLIP_ITERATIONS`` = 4) of fixed-point steps s ← crossing of the plane
   z = surface_z + η(x(s), y(s), t), started from the still-water crossing. A vertical segment is
   exact after one step; an inclined one converges like (wave slope × cot(inclination))^n.
+  A segment wholly below the lowest trough (surface_z − Σ H/2) or above the highest crest skips
+  the iteration (the same result, no η evaluations);
   A fixed count keeps [s0, s1] continuous in p0, p1 and t (no data-dependent stopping);
 - a horizontal segment (z0 == z1) is wholly wet or wholly dry by its axis against h at its
   midpoint: the one case where the axis rule jumps;
@@ -20,7 +22,7 @@ Volume and centre of buoyancy are those strip theory sees: the axis clipped, V =
 of a cylinder cut by an oblique plane. Continuity as a link crosses the surface is what
 matters; for a vertical link buoyancy is then linear in the submerged length.
 
-Compiled, for a kernel (``flow = pack_flow(env)``, world end points)::
+Compiled, for a kernel (``flow = pack_flow(env)``, one float array; world end points)::
 
     s0, s1 = wet_interval(x0, y0, z0, x1, y1, z1, t, flow)
     s0, s1, volume = clip_cylinder(x0, y0, z0, x1, y1, z1, r, t, flow, centre_out)
@@ -36,7 +38,15 @@ from typing import NamedTuple
 import numpy as np
 
 from hydroarm.dynamics.spatial_nb import jit
-from hydroarm.hydro.environment import F_HAS_SURF, F_NWAVES, F_SURF, Environment
+from hydroarm.hydro.environment import (
+    F_AMP,
+    F_HAS_SURF,
+    F_NWAVES,
+    F_SURF,
+    Environment,
+    flow_views,
+    pack_flow,
+)
 from hydroarm.hydro.flow_nb import eta_at
 from hydroarm.validation import InputError
 
@@ -96,12 +106,14 @@ def wetted_interval(p0, p1, env: Environment, t=0.0) -> tuple[np.ndarray, np.nda
     with np.errstate(over="ignore"):  # a nearly horizontal axis: ±inf, clipped to 0 or 1
         s = np.where(flat, 0.5, np.clip((surf - z0) / safe, 0.0, 1.0))
         h = np.full(shape, surf)
-        if env.has_waves:
+        amp = flow_views(pack_flow(env)).hdr[F_AMP]
+        near = (np.maximum(z0, b[..., 2]) >= surf - amp) & (np.minimum(z0, b[..., 2]) <= surf + amp)
+        if env.has_waves and near.any():
             d = b - a
             for _ in range(CLIP_ITERATIONS):
                 x = a[..., 0] + s * d[..., 0]
                 y = a[..., 1] + s * d[..., 1]
-                h = surf + env.surface_elevation(np.stack([x, y], axis=-1), tt)
+                h = np.where(near, surf + env.surface_elevation(np.stack([x, y], -1), tt), surf)
                 s = np.where(flat, 0.5, np.clip((h - z0) / safe, 0.0, 1.0))
     wet = z0 <= h
     s0 = np.where(flat, np.where(wet, 0.0, 0.5), np.where(dz > 0.0, 0.0, s))
@@ -131,15 +143,15 @@ def clip_segment(p0, p1, radius, env: Environment, t=0.0) -> SegmentClip:
 def wet_interval(x0, y0, z0, x1, y1, z1, t, flow):
     """(s0, s1): the wetted part of the axis from world (x0, y0, z0) to (x1, y1, z1) (m) at
     time t (s), fractions of the length; ``flow`` = pack_flow(env). Allocation-free."""
-    HDR = flow[0]
-    if HDR[F_HAS_SURF] == 0.0:
+    if flow[F_HAS_SURF] == 0.0:
         return 0.0, 1.0
-    surf = HDR[F_SURF]
+    surf = flow[F_SURF]
     dz = z1 - z0
     flat = dz == 0.0
     s = 0.5 if flat else min(max((surf - z0) / dz, 0.0), 1.0)
     h = surf
-    if HDR[F_NWAVES] > 0.0:
+    amp = flow[F_AMP]
+    if flow[F_NWAVES] > 0.0 and max(z0, z1) >= surf - amp and min(z0, z1) <= surf + amp:
         for _ in range(CLIP_ITERATIONS):
             h = surf + eta_at(x0 + s * (x1 - x0), y0 + s * (y1 - y0), t, flow)
             if not flat:
