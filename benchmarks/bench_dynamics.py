@@ -18,8 +18,7 @@ import hydroarm
 from common import per_call, pinocchio_model, report
 from hydroarm.dynamics.aba import aba, aba_batch
 from hydroarm.dynamics.crba import crba
-from hydroarm.dynamics.packing import kernel_rows
-from hydroarm.dynamics.packing import BASE_LEN
+from hydroarm.dynamics.packing import BASE_LEN, kernel_rows
 from hydroarm.dynamics.rnea import rnea, rnea_batch
 from hydroarm.hydro.packing import hydro_arrays
 from hydroarm.model.random import random_model
