@@ -3,8 +3,9 @@
 Run: ``python benchmarks/bench_dynamics.py``. Arms: the seed arm and random standard-DH
 revolute chains of 6, 12 and 30 joints. Reported, as µs and as ratios hydroarm / Pinocchio:
 
-- the kernel entry point per call (pre-packed arrays, no validation) against pin.rnea,
-  pin.crba, pin.aba called from Python (targets: ≤ 3×);
+- the kernel entry point per call (pre-packed arrays, no validation; the compiled overload
+  resolved once, common.resolved) against pin.rnea, pin.crba, pin.aba called from Python
+  (targets: ≤ 3×), and the same through Numba's dispatcher;
 - batched inverse dynamics, N = 1000 states, per sample against pin.rnea per call (≤ 1.6×);
 - the public functions (validation and allocation on top) per call;
 - the paper's Lagrange formulation per call, to show its growth with n beside RNEA's.
@@ -15,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 import hydroarm
-from common import per_call, pinocchio_model, report
+from common import per_call, pinocchio_model, report, resolved
 from hydroarm.dynamics.aba import aba, aba_batch
 from hydroarm.dynamics.crba import crba
 from hydroarm.dynamics.packing import BASE_LEN, kernel_rows
@@ -35,7 +36,7 @@ def arms():
 def main() -> None:
     import pinocchio as pin
 
-    kernel_rows_out, public_rows, growth = [], [], []
+    kernel_rows_out, public_rows, growth, dispatch_rows = [], [], [], []
     for arm in arms():
         n = arm.dof
         rng = np.random.default_rng(0)
@@ -59,9 +60,25 @@ def main() -> None:
         rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, hyd, TAU)
         aba_batch(rows, Q, QD, TAU, BASE, FEXT, False, False, hyd, np.empty((N_BATCH, n)))
 
-        t_rnea = per_call(lambda: rnea(rows, q, qd, qdd, base, fext, False, False, hyd, tau))
-        t_crba = per_call(lambda: crba(rows, q, M))
-        t_aba = per_call(lambda: aba(rows, q, qd, tau, base, fext, False, False, hyd, a))
+        rnea_args = (rows, q, qd, qdd, base, fext, False, False, hyd, tau)
+        aba_args = (rows, q, qd, tau, base, fext, False, False, hyd, a)
+        rnea_e, crba_e, aba_e = (
+            resolved(rnea, *rnea_args),
+            resolved(crba, rows, q, M),
+            resolved(aba, *aba_args),
+        )
+        t_rnea = per_call(lambda: rnea_e(*rnea_args))
+        t_crba = per_call(lambda: crba_e(rows, q, M))
+        t_aba = per_call(lambda: aba_e(*aba_args))
+        dispatch_rows.append(
+            (
+                arm.name,
+                n,
+                per_call(lambda: rnea(*rnea_args)) * 1e6,
+                per_call(lambda: crba(rows, q, M)) * 1e6,
+                per_call(lambda: aba(*aba_args)) * 1e6,
+            )
+        )
         t_batch = (
             per_call(
                 lambda: rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, hyd, TAU),
@@ -129,6 +146,12 @@ def main() -> None:
             "rnea batch",
             "÷pin.rnea",
         ),
+    )
+    report(
+        "The same kernels through Numba's dispatcher (µs per call: + type resolution of every "
+        "argument)",
+        dispatch_rows,
+        ("arm", "n", "rnea", "crba", "aba"),
     )
     report(
         "Public functions per call (µs) and their overhead over the kernel",

@@ -4,8 +4,9 @@ Run: ``python benchmarks/bench_hydro.py``. The seed arm in seawater at 15 °C wi
 (0.3, 0.1, 0) m/s: added mass, buoyancy, strip-theory drag (White C_d, default Gauss points),
 the current's terms. Reported as µs and ratios hydroarm / Pinocchio:
 
-- forward dynamics, the ABA kernel entry point per call with every effect, against pin.aba
-  (rigid; target ≤ 3×);
+- forward dynamics, the ABA kernel entry point per call with every effect (the compiled overload
+  resolved once, common.resolved; also through Numba's dispatcher), against pin.aba (rigid;
+  target ≤ 3×);
 - batched inverse dynamics with every effect, N = 1000, per sample against pin.rnea per call
   (target ≤ 3×);
 - the same kernels in vacuum, to show what the water costs;
@@ -17,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 import hydroarm
-from common import per_call, pinocchio_model, report
+from common import per_call, pinocchio_model, report, resolved
 from hydroarm.dynamics.aba import aba
 from hydroarm.dynamics.api import base_array
 from hydroarm.dynamics.rnea import rnea_batch
@@ -52,8 +53,12 @@ def main() -> None:
     rnea_batch(rows_w, Q, QD, QDD, BASE_W, FEXT, False, True, hyd_w, TAU)
     assert np.allclose(TAU, hydroarm.inverse_dynamics(arm, Q, QD, QDD, env=env), atol=1e-10)
 
-    t_aba_w = per_call(lambda: aba(rows_w, q, qd, tau, base_w, fext, False, True, hyd_w, a))
-    t_aba_v = per_call(lambda: aba(rows_v, q, qd, tau, base_v, fext, False, True, hyd_v, a))
+    args_w = (rows_w, q, qd, tau, base_w, fext, False, True, hyd_w, a)
+    args_v = (rows_v, q, qd, tau, base_v, fext, False, True, hyd_v, a)
+    aba_e = resolved(aba, *args_w)
+    t_aba_w = per_call(lambda: aba_e(*args_w))
+    t_aba_v = per_call(lambda: aba_e(*args_v))
+    t_aba_wd = per_call(lambda: aba(*args_w))
     t_id_w = (
         per_call(
             lambda: rnea_batch(rows_w, Q, QD, QDD, BASE_W, FEXT, False, True, hyd_w, TAU),
@@ -77,6 +82,7 @@ def main() -> None:
         [
             ("aba kernel, water", t_aba_w * 1e6, "pin.aba", p_aba * 1e6, t_aba_w / p_aba),
             ("aba kernel, vacuum", t_aba_v * 1e6, "pin.aba", p_aba * 1e6, t_aba_v / p_aba),
+            ("aba via dispatcher, water", t_aba_wd * 1e6, "pin.aba", p_aba * 1e6, t_aba_wd / p_aba),
             ("rnea batch/sample, water", t_id_w * 1e6, "pin.rnea", p_rnea * 1e6, t_id_w / p_rnea),
             ("rnea batch/sample, vacuum", t_id_v * 1e6, "pin.rnea", p_rnea * 1e6, t_id_v / p_rnea),
             ("forward_dynamics (public)", f_fd * 1e6, "pin.aba", p_aba * 1e6, f_fd / p_aba),

@@ -70,3 +70,13 @@ def _cell(x) -> str:
     if isinstance(x, float):
         return f"{x:.3g}"
     return str(x)
+
+
+def resolved(dispatcher, *args):
+    """The compiled entry point of a Numba ``dispatcher`` for ``args``' types: the machine
+    code with its argument unboxing, without the dispatcher's per-call type resolution
+    (``typeof`` of every argument, which for a tuple of arrays costs more than the kernel on
+    a 3-joint arm). Calling it once first compiles (or loads) the kernel."""
+    dispatcher(*args)
+    sig = tuple(dispatcher.typeof_pyval(a) for a in args)
+    return dispatcher.overloads[sig].entry_point

@@ -15,22 +15,30 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hydroarm.hydro.environment import (
+    F_CUR,
     F_DEPTH,
     F_EXP,
     F_G,
     F_HAS_SURF,
     F_NPROF,
+    F_NSCHED,
     F_NWAVES,
+    F_OPV,
+    F_OPZ,
+    F_OSS,
+    F_OST,
+    F_OWAVES,
     F_PKIND,
     F_STRETCH,
     F_SURF,
     F_VARYING,
     FLOW_HDR_LEN,
     Environment,
+    flow_views,
     pack_flow,
 )
 from hydroarm.hydro.profiles import MAX_PROFILE_ROWS, CurrentProfile
-from hydroarm.hydro.waves import WAVE_COLS, Wave, wave_number
+from hydroarm.hydro.waves import W_A, WAVE_COLS, Wave, wave_number
 from hydroarm.validation import InputError
 
 SCHEDULE = ([0.0, 1.0, 3.0, 4.0], [0.0, 2.0, 1.0, 1.0])
@@ -160,40 +168,38 @@ def test_pack_flow_layout():
     waves = [Wave(1.0, 6.0, direction=0.5, phase=0.2), Wave(0.0, 3.0), Wave(0.4, 3.0)]
     env = power_env(waves=waves, current_schedule=SCHEDULE, wave_stretching="wheeler")
     flow = pack_flow(env)
-    HDR, WAVES, PZ, PV, CUR, ST, SS = flow
+    assert flow.ndim == 1 and flow.dtype == np.float64 and flow.flags.c_contiguous
+    assert not flow.flags.writeable
+    assert pack_flow(env) is flow  # built once per environment
+    HDR, WAVES, PZ, PV, CUR, ST, SS = flow_views(flow)
     assert HDR.shape == (FLOW_HDR_LEN,) and WAVES.shape == (2, WAVE_COLS)  # H = 0 left out
     assert (HDR[F_SURF], HDR[F_HAS_SURF], HDR[F_DEPTH], HDR[F_G]) == (2.0, 1.0, 40.0, 9.81)
-    assert (HDR[F_NWAVES], HDR[F_PKIND], HDR[F_STRETCH], HDR[F_NPROF], HDR[F_VARYING]) == (
-        2,
-        1,
-        2,
-        1,
-        1,
-    )
-    assert HDR[F_EXP] == 1 / 7
+    counts = (HDR[F_NWAVES], HDR[F_PKIND], HDR[F_STRETCH], HDR[F_NPROF], HDR[F_NSCHED])
+    assert counts == (2, 1, 2, 1, 4) and HDR[F_VARYING] == 1.0
+    assert HDR[F_EXP] == 1 / 7 and np.array_equal(HDR[F_CUR : F_CUR + 3], U0)
+    # the blocks follow the header back to back, in order
+    m = 2 * WAVE_COLS
+    offsets = [HDR[c] for c in (F_OWAVES, F_OPZ, F_OPV, F_OST, F_OSS)]
+    n0 = FLOW_HDR_LEN
+    assert offsets == [n0, n0 + m, n0 + m + 1, n0 + m + 4, n0 + m + 8]
+    assert flow.shape == (n0 + m + 4 + 8,)
     w = 2 * math.pi / 6.0
     k = wave_number(w, 40.0, 9.81)
     expected = [0.5, k, w, math.cos(0.5), math.sin(0.5), 0.2, 1 / -math.expm1(-80 * k)]
     assert np.allclose(WAVES[0, :7], expected, rtol=1e-15)
     assert np.allclose(WAVES[0, 7:], [0.5 * w, 0.5 * w * w], rtol=1e-15)
+    assert WAVES[1, W_A] == 0.2
     assert np.array_equal(CUR, U0) and np.array_equal(ST, SCHEDULE[0])
     assert np.array_equal(SS, SCHEDULE[1])
     assert np.array_equal(PZ, [0.0]) and np.array_equal(PV, [U0])
-    for a in flow:
-        assert a.dtype == np.float64 and a.flags.c_contiguous and not a.flags.writeable
-    assert pack_flow(env) is flow  # built once per environment
-    none = pack_flow(None)
-    assert none[0][F_HAS_SURF] == 0.0 and math.isinf(none[0][F_SURF]) and none[1].shape == (0, 9)
-    assert none[0][F_DEPTH] == -1.0 and np.array_equal(none[3], [[0.0, 0.0, 0.0]])
-    ft = pack_flow(
-        Environment.seawater(
-            surface_z=0,
-            current=U0,
-            current_profile={"kind": "table", "depth": [0, 4], "factor": [1, 0.5]},
-        )
-    )
-    assert ft[0][F_PKIND] == 2 and ft[0][F_NPROF] == 2
-    assert np.array_equal(ft[3], [U0, 0.5 * U0]) and np.array_equal(ft[2], [0.0, 4.0])
+    none = flow_views(pack_flow(None))
+    assert none.hdr[F_HAS_SURF] == 0.0 and math.isinf(none.hdr[F_SURF])
+    assert none.waves.shape == (0, WAVE_COLS) and none.hdr[F_DEPTH] == -1.0
+    assert np.array_equal(none.pv, [[0.0, 0.0, 0.0]]) and np.array_equal(none.scale, [1.0])
+    table = {"kind": "table", "depth": [0, 4], "factor": [1, 0.5]}
+    ft = flow_views(pack_flow(Environment.seawater(surface_z=0, current=U0, current_profile=table)))
+    assert ft.hdr[F_PKIND] == 2 and ft.hdr[F_NPROF] == 2
+    assert np.array_equal(ft.pv, [U0, 0.5 * U0]) and np.array_equal(ft.pz, [0.0, 4.0])
 
 
 # ------------------------------------------------------------------ compiled == NumPy
@@ -247,13 +253,14 @@ def test_compiled_schedule_matches_current_at():
     from hydroarm.hydro.schedule_nb import current_at
 
     env = ENVS[0]
-    _, _, _, _, CUR, ST, SS = pack_flow(env)
+    flow = pack_flow(env)
+    _, _, _, _, CUR, ST, SS = flow_views(flow)
     u, du, cu, cdu = (np.empty(3) for _ in range(4))
     for t in (-1.0, 0.0, 0.5, 1.0, 2.5, 3.0, 4.0, 8.0):
-        flow_at(1.0, 2.0, 3.0, t, pack_flow(env), u, du)
+        flow_at(1.0, 2.0, 3.0, t, flow, u, du)
         current_at(CUR, ST, SS, t, cu, cdu)
         assert np.array_equal(u, cu) and np.array_equal(du, cdu)
-    s, ds = schedule_scale(math.nan, ST, SS)
+    s, ds = schedule_scale(math.nan, flow)
     assert math.isnan(s) and math.isnan(ds)
 
 
@@ -283,7 +290,7 @@ def test_round_trip_with_waves_and_profile():
         assert json.loads(json.dumps(d)) == d  # plain types only
         back = Environment.from_dict(json.loads(json.dumps(d)))
         assert back == env and hash(back) == hash(env)
-        assert np.array_equal(pack_flow(back)[1], pack_flow(env)[1])
+        assert np.array_equal(pack_flow(back), pack_flow(env))
     d = envs[0].to_dict()
     assert d["waves"][1]["direction"] == pytest.approx(math.pi / 4)
     assert d["current_profile"] == {"kind": "power", "exponent": 1 / 7}

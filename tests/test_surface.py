@@ -50,6 +50,14 @@ def test_fully_above_fully_below_and_no_surface():
     assert np.allclose(c.centre, [0.15, 0.2, -2.0])
     deep_everywhere = Environment.seawater()
     assert interval([0, 0, 100.0], [0, 0, 200.0], deep_everywhere) == (0.0, 1.0)
+    # with waves (crests up to 1.45, troughs down to 0.55): beyond the band no η is needed
+    for t in (0.0, 1.3, 2.9):
+        assert interval([0, 0, -3.0], [0.3, 0.1, 0.5], WAVY, t) == (0.0, 1.0)
+        assert interval([0, 0, 1.5], [0.3, 0.1, 2.0], WAVY, t) == (0.0, 0.0)
+        assert interval([0, 0, 2.0], [0.3, 0.1, 1.5], WAVY, t) == (1.0, 1.0)
+        assert interval([0, 0, 1.5], [1.0, 0.0, 1.5], WAVY, t) == (0.5, 0.5)
+        s0, s1 = interval([0, 0, 0.5], [0.0, 0.0, 1.5], WAVY, t)  # crosses: η at (0, 0)
+        assert s0 == 0.0 and s1 == pytest.approx(0.5 + float(WAVY.surface_elevation([0, 0], t)))
 
 
 def test_vertical_half_submerged():
@@ -111,6 +119,25 @@ def test_waves_vertical_link_is_exact():
     surface = 1.0 + WAVY.surface_elevation([x, y], t)
     assert np.all(s0 == 0.0)
     assert np.allclose(s1 * 3.0, surface - (-0.5), rtol=0, atol=1e-14)
+
+
+def test_waves_vertical_links_ending_inside_the_wave_band():
+    """Tops just above the lowest trough and bottoms just below the highest crest: the
+    iteration must run for every segment that reaches into [surface_z − Σa, surface_z + Σa]."""
+    t = np.linspace(0.0, 20.0, 401)[:, None]
+    x, y = 0.7, -0.4
+    eta = WAVY.surface_elevation([x, y], t)  # (401, 1)
+    level = 1.0 + eta
+    flow = pack_flow(WAVY)
+    for z0, z1 in ((-1.0, 0.58), (-1.0, 0.8), (1.2, 3.0), (1.42, 3.0), (0.6, 1.4)):
+        s0, s1 = wetted_interval([x, y, z0], [x, y, z1], WAVY, t)
+        expected = np.clip((level - z0) / (z1 - z0), 0.0, 1.0)
+        assert np.allclose(s1, expected, rtol=0, atol=1e-14) and np.all(s0 == 0.0)
+        assert expected.max() > 0.0 and expected.min() < 1.0  # partly wet at some times
+        for k in range(0, 401, 20):
+            assert wet_interval(x, y, z0, x, y, z1, t[k, 0], flow)[1] == pytest.approx(
+                float(s1[k, 0]), abs=1e-14
+            )
 
 
 def test_waves_inclined_link_finds_the_crossing_and_moves_continuously():
