@@ -175,9 +175,12 @@ def hydro_link_wrench(i, v, gi, u, ud, hyd, out, W):
     LHi = LH[i]
     for k in range(6):
         out[k] = 0.0
-    if ENV[E_AM] != 0.0:
+    flow = u[0] != 0.0 or u[1] != 0.0 or u[2] != 0.0
+    accel = ud[0] != 0.0 or ud[1] != 0.0 or ud[2] != 0.0
+    if ENV[E_AM] != 0.0 and (flow or accel):
+        # still water: every added-mass term is in the augmented inertia (nothing to add)
         x, h, vr = W[0], W[1], W[2]
-        # M_A [0; u̇ + u × ω] + M_FK [0; u̇]
+        # M_A [0; u̇ + u × ω]
         x[0], x[1], x[2] = 0.0, 0.0, 0.0
         x[3] = ud[0] + u[1] * v[2] - u[2] * v[1]
         x[4] = ud[1] + u[2] * v[0] - u[0] * v[2]
@@ -193,14 +196,15 @@ def hydro_link_wrench(i, v, gi, u, ud, hyd, out, W):
             vr[3 + k] = v[3 + k] - u[k]
         _mat6_mul(LHi, L_MA, vr, h)
         _crf_add(vr[0:3], vr[3:6], h[0:3], h[3:6], out, -1.0)
-        if ENV[E_MUNK] == 0.0:
-            munk_couples_link(i, v, u, hyd, out, 1.0)
-    x = W[3]
-    x[0], x[1], x[2], x[3], x[4], x[5] = 0.0, 0.0, 0.0, ud[0], ud[1], ud[2]
-    h = W[1]
-    _mat6_mul(LHi, L_MFK, x, h)
-    for k in range(6):
-        out[k] += h[k]
+    if ENV[E_AM] != 0.0 and ENV[E_MUNK] == 0.0:
+        munk_couples_link(i, v, u, hyd, out, 1.0)
+    if accel:
+        x = W[3]
+        x[0], x[1], x[2], x[3], x[4], x[5] = 0.0, 0.0, 0.0, ud[0], ud[1], ud[2]
+        h = W[1]
+        _mat6_mul(LHi, L_MFK, x, h)
+        for k in range(6):
+            out[k] += h[k]
     if ENV[E_BUOY] != 0.0:
         rv = LHi[L_RHOV]
         bx, by, bz = -rv * gi[0], -rv * gi[1], -rv * gi[2]
