@@ -243,3 +243,20 @@ def test_buoyancy_overrides_and_links_without_segments_under_a_surface():
     parts = hydro_breakdown(m, Q, np.zeros_like(Q), np.zeros_like(Q), wavy, t=0.7)
     total = sum(v for k, v in parts.as_dict().items() if k != "total")
     np.testing.assert_allclose(total, parts.total, atol=1e-10)
+
+
+@pytest.mark.parametrize("angle_deg", [25.0, 60.0])
+def test_buoyancy_of_an_inclined_link_follows_its_wetted_axis(angle_deg):
+    """A rod pointing down at an angle θ below the horizontal, crossing the surface: the
+    vehicle feels −(m − ρ A L_wet) g with L_wet = (surface − z_tip)/sin θ."""
+    L, D, mass = 0.6, 0.05, 1.0
+    m = rod(L=L, D=D, mass=mass)
+    th = math.radians(angle_deg)
+    rho, g, A = SEA.density, 9.81, math.pi * D**2 / 4
+    z_tip = -L * math.sin(th)
+    for frac in (0.2, 0.5, 0.9):
+        zs = z_tip + frac * (0.0 - z_tip)
+        env = SEA.with_(surface_z=zs, drag=False)
+        L_wet = (zs - z_tip) / math.sin(th)
+        fz = _vertical_force(m, th, env)
+        assert fz == pytest.approx(-(mass - rho * A * L_wet) * g, rel=1e-12)
