@@ -36,7 +36,7 @@ import numpy as np
 
 from hydroarm.base_motion import BaseMotion, ConstantAcceleration, ConstantVelocity, FixedBase
 from hydroarm.fileio import write_atomic, write_atomic_with
-from hydroarm.sim.result import Result, _csv_table
+from hydroarm.sim.result import Result, csv_table
 from hydroarm.validation import InputError
 
 if TYPE_CHECKING:
@@ -230,7 +230,7 @@ class PrescribedResult:
                 f"{q}_{c} {link} [{unit}] (vehicle frame)" for link in r.link_names for c in "xyz"
             ]
             cols.append(v[name].reshape(r.samples, 3 * r.n))
-        return _csv_table(header, cols)
+        return csv_table(header, cols)
 
     def save(self, directory: str | os.PathLike) -> list[Path]:
         """Write ``vehicle.csv`` and ``vehicle.npz``, then the Result's files (Result.save,

@@ -92,7 +92,7 @@ def _strict_json(value: Any) -> Any:
     return value
 
 
-def _csv_table(header: list[str], columns: list[np.ndarray]) -> str:
+def csv_table(header: list[str], columns: list[np.ndarray]) -> str:
     """CSV text: the header row, then one row per sample; floats in their shortest exact
     form (they parse back to the same numbers)."""
     table = np.column_stack(columns)
@@ -529,24 +529,24 @@ class Result:
         for s in _JOINT_SERIES[:-1]:
             header += [f"{s} {j} [{u}]" for j, u in zip(names, self.quantity_units(s), strict=True)]
             cols.append(getattr(self, s))
-        tables["joints.csv"] = _csv_table(header, cols)
+        tables["joints.csv"] = csv_table(header, cols)
 
         tau_units = self.quantity_units("tau")
         header = t_col + [f"tau {j} [{u}]" for j, u in zip(names, tau_units, strict=True)]
-        tables["torques.csv"] = _csv_table(header, [self.t, self.tau])
+        tables["torques.csv"] = csv_table(header, [self.t, self.tau])
 
         header, cols = list(t_col), [self.t]
         for k, v in self.tau_effects.items():
             header += [f"{k} {j} [{u}]" for j, u in zip(names, tau_units, strict=True)]
             cols.append(v)
-        tables["torque_effects.csv"] = _csv_table(header, cols)
+        tables["torque_effects.csv"] = csv_table(header, cols)
 
         header, cols = list(t_col), [self.t]
         for s, u in zip(_COM_SERIES, ("m", "m/s", "m/s²"), strict=True):
             q = s.removeprefix("com_")
             header += [f"com_{q}_{c} {link} [{u}]" for link in links for c in "xyz"]
             cols.append(getattr(self, s).reshape(self.samples, 3 * self.n))
-        tables["com.csv"] = _csv_table(header, cols)
+        tables["com.csv"] = csv_table(header, cols)
 
         parts = [f"n_{c}" for c in "xyz"] + [f"f_{c}" for c in "xyz"]
         wunits = ["N·m"] * 3 + ["N"] * 3
@@ -555,10 +555,10 @@ class Result:
             header += [f"{p} {j} [{u}]" for p, u in zip(parts, wunits, strict=True)]
         header += [f"{p} base [{u}]" for p, u in zip(parts, wunits, strict=True)]
         cols = [self.t, self.joint_wrench.reshape(self.samples, 6 * self.n), self.base_wrench]
-        tables["wrenches.csv"] = _csv_table(header, cols)
+        tables["wrenches.csv"] = csv_table(header, cols)
 
         header = t_col + [f"{k} [J]" for k in self.energy]
-        tables["energy.csv"] = _csv_table(header, [self.t, *self.energy.values()])
+        tables["energy.csv"] = csv_table(header, [self.t, *self.energy.values()])
 
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
