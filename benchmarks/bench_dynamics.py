@@ -3,9 +3,10 @@
 Run: ``python benchmarks/bench_dynamics.py``. Arms: the seed arm and random standard-DH
 revolute chains of 6, 12 and 30 joints. Reported, as µs and as ratios hydroarm / Pinocchio:
 
-- the kernel entry point per call (pre-packed arrays, no validation; the compiled overload
-  resolved once, common.resolved) against pin.rnea, pin.crba, pin.aba called from Python
-  (targets: ≤ 3×), and the same through Numba's dispatcher;
+- the rigid-body kernel entry points per call (rnea_rigid, crba, aba_rigid: pre-packed
+  arrays, no validation; the compiled overload resolved once, common.resolved) against
+  pin.rnea, pin.crba, pin.aba called from Python (targets: ≤ 3×), and the same through
+  Numba's dispatcher;
 - batched inverse dynamics, N = 1000 states, per sample against pin.rnea per call (≤ 1.6×);
 - the public functions (validation and allocation on top) per call;
 - the paper's Lagrange formulation per call, to show its growth with n beside RNEA's.
@@ -17,10 +18,10 @@ import numpy as np
 
 import hydroarm
 from common import per_call, pinocchio_model, report, resolved
-from hydroarm.dynamics.aba import aba, aba_batch
+from hydroarm.dynamics.aba import aba, aba_batch, aba_rigid
 from hydroarm.dynamics.crba import crba
 from hydroarm.dynamics.packing import BASE_LEN, kernel_rows
-from hydroarm.dynamics.rnea import rnea, rnea_batch
+from hydroarm.dynamics.rnea import rnea, rnea_batch, rnea_rigid
 from hydroarm.hydro.packing import hydro_arrays
 from hydroarm.model.random import random_model
 
@@ -37,7 +38,7 @@ def main() -> None:
     import pinocchio as pin
 
     kernel_rows_out, public_rows, growth, dispatch_rows = [], [], [], []
-    for arm in arms():
+    for arm in [arms()[0]] + arms():  # the first arm twice: the first pass warms up
         n = arm.dof
         rng = np.random.default_rng(0)
         q, qd, qdd = rng.uniform(-1, 1, (3, n))
@@ -60,12 +61,12 @@ def main() -> None:
         rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, hyd, TAU)
         aba_batch(rows, Q, QD, TAU, BASE, FEXT, False, False, hyd, np.empty((N_BATCH, n)))
 
-        rnea_args = (rows, q, qd, qdd, base, fext, False, False, hyd, tau)
-        aba_args = (rows, q, qd, tau, base, fext, False, False, hyd, a)
+        rnea_args = (rows, q, qd, qdd, base, fext, False, False, tau)
+        aba_args = (rows, q, qd, tau, base, fext, False, False, a)
         rnea_e, crba_e, aba_e = (
-            resolved(rnea, *rnea_args),
+            resolved(rnea_rigid, *rnea_args),
             resolved(crba, rows, q, M),
-            resolved(aba, *aba_args),
+            resolved(aba_rigid, *aba_args),
         )
         t_rnea = per_call(lambda: rnea_e(*rnea_args))
         t_crba = per_call(lambda: crba_e(rows, q, M))
@@ -74,9 +75,9 @@ def main() -> None:
             (
                 arm.name,
                 n,
-                per_call(lambda: rnea(*rnea_args)) * 1e6,
+                per_call(lambda: rnea_rigid(*rnea_args)) * 1e6,
                 per_call(lambda: crba(rows, q, M)) * 1e6,
-                per_call(lambda: aba(*aba_args)) * 1e6,
+                per_call(lambda: aba_rigid(*aba_args)) * 1e6,
             )
         )
         t_batch = (
@@ -128,6 +129,13 @@ def main() -> None:
         if inverse_dynamics_lagrange is not None and n <= 12:
             t_lag = per_call(lambda: inverse_dynamics_lagrange(arm, q, qd, qdd), min_time=0.1)
             growth.append((arm.name, n, t_rnea * 1e6, t_lag * 1e6, t_lag / t_rnea))
+    # drop the warm-up pass (the first arm's first measurement)
+    kernel_rows_out, public_rows, dispatch_rows = (
+        kernel_rows_out[1:],
+        public_rows[1:],
+        dispatch_rows[1:],
+    )
+    growth = growth[1:]
     report(
         "Kernel entry points per call (µs) and ratios hydroarm / Pinocchio; batch: per sample",
         kernel_rows_out,

@@ -27,7 +27,7 @@ from hydroarm.dynamics.spatial_nb import (
     world_pose_step,
 )
 from hydroarm.hydro.field_nb import field_link_wrench
-from hydroarm.hydro.packing import E_FIELD, E_ON
+from hydroarm.hydro.packing import E_FIELD, E_ON, VACUUM
 from hydroarm.hydro.wrench_nb import hydro_link_wrench
 
 #: rows of the aba scratch W (…, 6)
@@ -215,6 +215,18 @@ def aba(rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd):
         W6,
         du,
     )
+
+
+@jit
+def aba_rigid(rows, q, qd, tau, base, fext, use_fext, friction, qdd):
+    """q̈ (n,) for one state in vacuum: the rigid-body kernel entry point (no fluid arrays)."""
+    Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(rows.shape[0])
+    LH, SH, QP, TRE, TCD, ENV, FLOW = VACUUM
+    hyd = (LH, SH, QP, TRE, TCD, ENV, du[0, 0:1], FLOW)
+    aba_core(
+        rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd, Rs, ps, V, C, IA, pA, U, W,
+        W6, du,
+    )  # fmt: skip
 
 
 @jit

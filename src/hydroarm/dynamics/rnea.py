@@ -42,7 +42,7 @@ from hydroarm.dynamics.spatial_nb import (
     world_pose_step,
 )
 from hydroarm.hydro.field_nb import field_link_wrench
-from hydroarm.hydro.packing import E_FIELD, E_ON
+from hydroarm.hydro.packing import E_FIELD, E_ON, VACUUM
 from hydroarm.hydro.wrench_nb import hydro_link_wrench
 
 #: rows of the rnea workspace W (…, 6)
@@ -174,6 +174,21 @@ def rnea(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau):
     Rs = np.empty((n, 3, 3))
     ps = np.empty((n, 3))
     W = np.empty((RNEA_W, 6))
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W)
+
+
+@jit
+def rnea_rigid(rows, q, qd, qdd, base, fext, use_fext, friction, tau):
+    """τ (n,) for one state in vacuum: the rigid-body kernel entry point (no fluid arrays to
+    pass; one scratch allocation)."""
+    n = rows.shape[0]
+    buf = np.empty(6 * n + 9 * n + 3 * n + 6 * RNEA_W)
+    F = buf[: 6 * n].reshape((n, 6))
+    Rs = buf[6 * n : 15 * n].reshape((n, 3, 3))
+    ps = buf[15 * n : 18 * n].reshape((n, 3))
+    W = buf[18 * n :].reshape((RNEA_W, 6))
+    LH, SH, QP, TRE, TCD, ENV, FLOW = VACUUM
+    hyd = (LH, SH, QP, TRE, TCD, ENV, W[0, 0:1], FLOW)
     rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W)
 
 

@@ -196,3 +196,23 @@ def hydro_rows(model: Model, env) -> np.ndarray:
         return pack_rows(mdl, I_spatial=mdl.packed.I_spatial + MA)
 
     return model.derived(key, build)
+
+
+def _vacuum_constant() -> tuple:
+    """The packed fluid of no fluid at all, for the rigid-body kernel entry points (frozen
+    into the compiled code as constants; every switch off, so nothing is ever read)."""
+    from hydroarm.hydro.environment import pack_flow
+
+    return (
+        np.zeros((1, LH_LEN)),
+        np.zeros((1, SH_LEN)),
+        np.zeros((1, 2)),
+        np.ones(1),
+        np.ones(1),
+        np.zeros(ENV_LEN),
+        pack_flow(None),
+    )
+
+
+#: the constant parts of a vacuum ``hyd`` (all but REMAX), see dynamics/rnea.py rnea_rigid
+VACUUM = _vacuum_constant()
