@@ -260,3 +260,25 @@ def test_buoyancy_of_an_inclined_link_follows_its_wetted_axis(angle_deg):
         L_wet = (zs - z_tip) / math.sin(th)
         fz = _vertical_force(m, th, env)
         assert fz == pytest.approx(-(mass - rho * A * L_wet) * g, rel=1e-12)
+
+
+def test_scenario_format_doc_wavy_environment_example_loads():
+    import re
+    import tomllib
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "scenario-format.md").read_text()
+    block = re.search(
+        r"```toml\n(\[environment\]\npreset = \"seawater\"\nsurface_z.*?)```", doc, re.S
+    ).group(1)
+    env = Environment.from_dict(tomllib.loads(block)["environment"], source="doc")
+    assert env.surface_z == 0.3 and env.depth == 30.0 and len(env.waves) == 1
+    sc = hydroarm.load_scenario(
+        "seed",
+        overrides=[
+            "environment.surface_z=0.3",
+            "environment.depth=30",
+            "environment.waves=[{height=0.6, period=3.0}]",
+        ],
+    )
+    assert sc.environment == env.with_(name=sc.environment.name)
