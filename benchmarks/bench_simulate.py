@@ -67,10 +67,10 @@ def end_to_end() -> float:
 def main() -> None:
     sc = hydroarm.load_scenario("seed")
     hydroarm_loop(sc)  # compile
-    ours = min(hydroarm_loop(sc) for _ in range(3))
+    ours = min(hydroarm_loop(sc) for _ in range(5))
     theirs = min(
         mujoco_run(sc.model, sc.trajectory, sc.duration, sc.dt, sc.controller.kp, sc.controller.kd)
-        for _ in range(3)
+        for _ in range(5)
     )
     report(
         "seed scenario, 12 s at 1 kHz, RK4, PD (+ gravity) every step, in seawater (s per run)",
