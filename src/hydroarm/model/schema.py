@@ -28,20 +28,23 @@ MAX_QUADRATURE_POINTS = 200
 MAX_TABLE_ROWS = 10_000
 
 
-def _real(v: Any) -> float:
+def toml_number(v: Any) -> float:
     """A TOML number (integer or float); booleans and strings are not numbers."""
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise ValueError(f"expected a number, got {type(v).__name__} {v!r}")
     return float(v)
 
 
-Real = Annotated[float, BeforeValidator(_real)]
+Real = Annotated[float, BeforeValidator(toml_number)]
 Vec3 = tuple[Real, Real, Real]
 Positive = Annotated[Real, Field(gt=0.0)]
 NonNegative = Annotated[Real, Field(ge=0.0)]
 
 
-class _Strict(BaseModel):
+class StrictModel(BaseModel):
+    """Base of every file schema (models, scenarios, grip scenarios): unknown keys, NaN and
+    infinities are errors; validated objects are frozen."""
+
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
@@ -58,7 +61,7 @@ def _one_angle(obj: BaseModel, key: str, required: bool, default: float = 0.0) -
     return float(rad) if rad is not None else float(np.deg2rad(deg))
 
 
-class Placement(_Strict):
+class Placement(StrictModel):
     """A pose given as translation and roll-pitch-yaw (URDF convention)."""
 
     xyz: Vec3 = (0.0, 0.0, 0.0)
@@ -77,7 +80,7 @@ class Placement(_Strict):
         return self.rpy if self.rpy is not None else (0.0, 0.0, 0.0)
 
 
-class DH(_Strict):
+class DH(StrictModel):
     """Denavit-Hartenberg parameters (standard, or modified/Craig: same keys).
 
     For a revolute joint ``theta`` is the constant offset added to q; for a prismatic joint
@@ -104,7 +107,7 @@ class DH(_Strict):
         return _one_angle(self, "theta", required=False)
 
 
-class Limits(_Strict):
+class Limits(StrictModel):
     """Joint limits: position (rad or m), speed (rad/s or m/s), effort (N·m or N)."""
 
     lower: Real | None = None
@@ -123,7 +126,7 @@ class Limits(_Strict):
         return self
 
 
-class Friction(_Strict):
+class Friction(StrictModel):
     """Joint friction f = viscous·q̇ + coulomb·tanh(q̇/epsilon)."""
 
     viscous: NonNegative = 0.0
@@ -131,14 +134,14 @@ class Friction(_Strict):
     epsilon: Positive = 0.01
 
 
-class Motor(_Strict):
+class Motor(StrictModel):
     """Drive: rotor inertia (kg·m², motor side) and gear ratio; reflected = rotor·ratio²."""
 
     rotor_inertia: NonNegative = 0.0
     gear_ratio: Positive = 1.0
 
 
-class JointSpec(_Strict):
+class JointSpec(StrictModel):
     """One joint: its type and exactly one of ``dh``, ``mdh`` or ``origin`` (+ ``axis``)."""
 
     name: str | None = None
@@ -171,7 +174,7 @@ class JointSpec(_Strict):
         return self
 
 
-class InertiaSpec(_Strict):
+class InertiaSpec(StrictModel):
     """Inertia tensor about the centre of mass, link-frame axes, products Ixy = -∫xy dm."""
 
     ixx: Real
@@ -235,7 +238,7 @@ def _fmt(v) -> str:
     return "(" + ", ".join(f"{x:.6g}" for x in v) + ")"
 
 
-class DragSpec(_Strict):
+class DragSpec(StrictModel):
     """Drag-coefficient model: White 1991, Cheng 2013, constant, a table, or the DNV table."""
 
     model: Literal["white", "cheng", "constant", "table", "dnv"] = "white"
@@ -292,7 +295,7 @@ def check_cd_table(reynolds, cd) -> None:
         raise ValueError("a drag table's cd values must be >= 0")
 
 
-class SegmentSpec(_Strict):
+class SegmentSpec(StrictModel):
     """A cylinder segment of the hydrodynamic geometry, end points in the link frame (m)."""
 
     start: Vec3
@@ -320,7 +323,7 @@ class SegmentSpec(_Strict):
         return self
 
 
-class HydroSpec(_Strict):
+class HydroSpec(StrictModel):
     """A link's hydrodynamic data: cylinder segments, optional buoyancy override."""
 
     segments: Annotated[list[SegmentSpec], Field(max_length=MAX_SEGMENTS)] = []
@@ -334,7 +337,7 @@ class HydroSpec(_Strict):
         return self
 
 
-class BodySpec(_Strict):
+class BodySpec(StrictModel):
     """Rigid-body data shared by links and the payload (link frame, SI units)."""
 
     mass: NonNegative
@@ -356,7 +359,7 @@ class PayloadSpec(BodySpec):
     name: str = "payload"
 
 
-class ModelSpec(_Strict):
+class ModelSpec(StrictModel):
     """A whole model file."""
 
     name: str = "model"

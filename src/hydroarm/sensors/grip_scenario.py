@@ -13,12 +13,9 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from pydantic import (
-    BaseModel,
-    BeforeValidator,
-    ConfigDict,
     Field,
     StrictBool,
     StrictInt,
@@ -27,6 +24,7 @@ from pydantic import (
 )
 
 from hydroarm.errors import HydroarmError
+from hydroarm.model.schema import NonNegative, Positive, Real, StrictModel
 from hydroarm.sensors.fsr import (
     ACTIVE_DIAMETER,
     DATASHEET_CURVE,
@@ -56,25 +54,11 @@ class GripScenarioError(HydroarmError, ValueError):
         super().__init__("\n".join(prefix + p for p in self.problems))
 
 
-def _real(v: Any) -> float:
-    """A TOML number (integer or float); booleans and strings are not numbers."""
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        raise ValueError(f"expected a number, got {type(v).__name__} {v!r}")
-    return float(v)
-
-
-Real = Annotated[float, BeforeValidator(_real)]
-Positive = Annotated[Real, Field(gt=0.0)]
-NonNegative = Annotated[Real, Field(ge=0.0)]
 Fraction = Annotated[Real, Field(ge=0.0, lt=1.0)]
 Temperature = Annotated[Real, Field(ge=TEMPERATURE_TABLE[0][0], le=TEMPERATURE_TABLE[-1][0])]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
-
-
-class EnvironmentSpec(_Strict):
+class EnvironmentSpec(StrictModel):
     """Where the grasp happens: depth (m), water density (kg/m³), gravity (m/s²), water
     temperature (°C), and how long the pads have carried the depth preload at t = 0 (s)."""
 
@@ -85,7 +69,7 @@ class EnvironmentSpec(_Strict):
     time_at_depth: NonNegative = 600.0
 
 
-class ObjectSpec(_Strict):
+class ObjectSpec(StrictModel):
     """The compliant object: diameter (m), per-finger contact stiffness (N/m) and damping
     (N·s/m), the per-finger force above which it is damaged (N), and the radius (m) of the
     disc its centre is placed in at random."""
@@ -97,7 +81,7 @@ class ObjectSpec(_Strict):
     placement_error: NonNegative = 0.002
 
 
-class GripperSpec(_Strict):
+class GripperSpec(StrictModel):
     """The gripper: number of fingers (equally spaced), fingertip radius open and fully
     closed (m), finger speed limit (m/s), servo time constant (s)."""
 
@@ -108,7 +92,7 @@ class GripperSpec(_Strict):
     servo_time_constant: Positive = 0.02
 
 
-class SensorSpec(_Strict):
+class SensorSpec(StrictModel):
     """The FSR 400 pad on each finger (see hydroarm.sensors.FSR for every parameter)."""
 
     law: Literal["loglog", "power"] = "loglog"
@@ -137,7 +121,7 @@ class SensorSpec(_Strict):
         return self
 
 
-class ReadoutSpec(_Strict):
+class ReadoutSpec(StrictModel):
     """The read-out: a voltage divider (supply V, r_m Ω) or a transimpedance amplifier
     (v_ref V, negative; r_g Ω; output rail v_max V), an ADC (bits, adc_v_ref V, adc_noise
     V rms), sampled at sample_rate (Hz)."""
@@ -154,7 +138,7 @@ class ReadoutSpec(_Strict):
     sample_rate: Annotated[Real, Field(ge=10.0, le=100_000.0)] = 500.0
 
 
-class CalibrationSpec(_Strict):
+class CalibrationSpec(StrictModel):
     """Each pad's calibration: the law, the applied loads (N), how often each is repeated,
     and whether it is done in situ (at the scenario's depth and temperature, the preload
     subtracted) or on the bench (surface, 25 °C)."""
@@ -188,7 +172,7 @@ class CalibrationSpec(_Strict):
         return self
 
 
-class ControllerSpec(_Strict):
+class ControllerSpec(StrictModel):
     """The grip-force controller (forces in N, times in s, speeds in m/s, gains in m/N and
     m/(N·s)). See docs/skin.md ("The controller")."""
 
@@ -209,7 +193,7 @@ class ControllerSpec(_Strict):
     drop_time: Positive = 0.02
 
 
-class DisturbanceSpec(_Strict):
+class DisturbanceSpec(StrictModel):
     """An optional event during the hold: ``slip`` (the object's surface recedes from one
     finger by ``distance`` m over ``duration`` s) or ``drop`` (the object leaves the grasp)
     at ``time`` s."""
@@ -221,7 +205,7 @@ class DisturbanceSpec(_Strict):
     duration: Positive = 0.05
 
 
-class GripScenario(_Strict):
+class GripScenario(StrictModel):
     """A whole grip scenario file."""
 
     name: str = "grip"

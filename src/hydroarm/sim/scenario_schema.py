@@ -20,7 +20,6 @@ from pydantic import (
     AfterValidator,
     BaseModel,
     BeforeValidator,
-    ConfigDict,
     Field,
     StrictBool,
     StrictInt,
@@ -28,7 +27,15 @@ from pydantic import (
     model_validator,
 )
 
-from hydroarm.model.schema import MAX_JOINTS
+from hydroarm.model.schema import (
+    MAX_JOINTS,
+    NonNegative,
+    Positive,
+    Real,
+    StrictModel,
+    Vec3,
+    toml_number,
+)
 
 #: Bounds on what one scenario file may make the program allocate or run.
 MAX_STEPS = 50_000_000  # duration / dt
@@ -48,17 +55,6 @@ CONTROLLER_TYPES = ("pd", "pd_gravity", "computed_torque", "none")
 MODES = ("simulate", "prescribed")
 
 
-def _real(v: Any) -> float:
-    """A TOML number (integer or float); booleans and strings are not numbers."""
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        raise ValueError(f"expected a number, got {type(v).__name__} {v!r}")
-    return float(v)
-
-
-Real = Annotated[float, BeforeValidator(_real)]
-Vec3 = tuple[Real, Real, Real]
-Positive = Annotated[Real, Field(gt=0.0)]
-NonNegative = Annotated[Real, Field(ge=0.0)]
 #: One value per joint (its length is checked against the model later).
 Vector = Annotated[list[Real], Field(max_length=MAX_JOINTS)]
 NonNegativeVector = Annotated[list[NonNegative], Field(max_length=MAX_JOINTS)]
@@ -75,10 +71,6 @@ def _name(v: Any) -> Any:
 
 
 Name = Annotated[StrictStr, AfterValidator(_name)]
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 def angle_pair(obj: BaseModel, key: str) -> Any:
@@ -106,7 +98,7 @@ def _limit_value(v: Any) -> Any:
     if isinstance(v, list) and not 1 <= len(v) <= MAX_JOINTS:
         raise ValueError(f"expected a number or a list of 1 to {MAX_JOINTS} numbers")
     for x in items:
-        x = _real(x)
+        x = toml_number(x)
         if not np.isfinite(x) or x <= 0.0:
             raise ValueError(f"limits must be finite numbers > 0, got {x!r}")
     return [float(x) for x in v] if isinstance(v, list) else float(v)
@@ -116,7 +108,7 @@ LimitValue = Annotated[Any, BeforeValidator(_limit_value)]
 
 
 # ---------------------------------------------------------------------------- base
-class BaseTable(_Strict):
+class BaseTable(StrictModel):
     """The vehicle: start pose (m, rad) and constant velocities / accelerations (world)."""
 
     type: Literal["fixed", "constant_velocity", "constant_acceleration"] = "fixed"
@@ -140,7 +132,7 @@ class BaseTable(_Strict):
 
 
 # ---------------------------------------------------------------------------- trajectory
-class _TrajectoryTable(_Strict):
+class _TrajectoryTable(StrictModel):
     scale_to_limits: StrictBool = False
 
 
@@ -258,7 +250,7 @@ TRAJECTORY_TYPES: dict[str, type[_TrajectoryTable]] = {
 
 
 # ---------------------------------------------------------------------------- the rest
-class ControllerTable(_Strict):
+class ControllerTable(StrictModel):
     """The joint controller: law, gains, rate, what it believes, its sensors."""
 
     type: Literal["pd", "pd_gravity", "computed_torque", "none"]
@@ -274,7 +266,7 @@ class ControllerTable(_Strict):
     seed: Annotated[StrictInt, Field(ge=0, le=MAX_SEED)] = 0
 
 
-class InitialTable(_Strict):
+class InitialTable(StrictModel):
     """The state at t = 0: q (rad or m; or q_deg) and qd (rad/s or m/s)."""
 
     q: Vector | None = None
@@ -287,7 +279,7 @@ class InitialTable(_Strict):
         return self
 
 
-class LimitsTable(_Strict):
+class LimitsTable(StrictModel):
     """The joint stops: a stiff spring-damper beyond the model's position limits."""
 
     enforce: StrictBool = True
@@ -295,13 +287,13 @@ class LimitsTable(_Strict):
     damping: NonNegative = 50.0
 
 
-class PrescribedTable(_Strict):
+class PrescribedTable(StrictModel):
     """Options of ``mode = "prescribed"``: include the joints' friction in the torques."""
 
     friction: StrictBool = True
 
 
-class OutputTable(_Strict):
+class OutputTable(StrictModel):
     """What a run writes: sample rate (Hz), plots, SVG copies, the directory."""
 
     rate_hz: Positive | None = None
@@ -310,7 +302,7 @@ class OutputTable(_Strict):
     directory: Annotated[StrictStr, Field(min_length=1)] | None = None
 
 
-class ScenarioFile(_Strict):
+class ScenarioFile(StrictModel):
     """A whole scenario file; ``environment`` and ``trajectory`` are checked on their own (by
     ``Environment.from_dict`` and ``TRAJECTORY_TYPES``)."""
 
