@@ -27,7 +27,6 @@ import numpy as np
 
 from hydroarm.dynamics.packing import B_T
 from hydroarm.dynamics.spatial_nb import field_mode_start, jit, joint_transform, world_pose_step
-from hydroarm.hydro.drag_coefficient import cd_speed
 from hydroarm.hydro.flow_nb import flow_at
 from hydroarm.hydro.packing import (
     E_BUOY,
@@ -39,25 +38,18 @@ from hydroarm.hydro.packing import (
     L_RHOV,
     L_S0,
     L_S1,
-    S_CD,
     S_D,
     S_E,
-    S_G,
     S_KAPPA,
-    S_KIND,
     S_L,
     S_LMA,
     S_NPTS,
     S_P0,
     S_QOFF,
     S_SKIN,
-    S_T0,
-    S_T1,
-    S_W1,
-    S_W2,
 )
 from hydroarm.hydro.surface import wet_interval
-from hydroarm.hydro.wrench_nb import _crf_add, white_speed
+from hydroarm.hydro.wrench_nb import _crf_add, strip_drag
 
 _G2 = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
 
@@ -195,8 +187,6 @@ def field_link_wrench(i, v, gi, Rw, pw, t, hyd, out, dM, W):
         bmy += rv * (p0y + sm * ey)
         bmz += rv * (p0z + sm * ez)
         # strips on the wetted part: drag and the Morison fluid-acceleration force
-        kind = int(S[S_KIND])
-        t0, t1 = int(S[S_T0]), int(S[S_T1])
         cn = 0.5 * rho * D * S[S_KAPPA] * Lw
         ca = 0.5 * rho * math.pi * D * S[S_SKIN] * Lw
         q0 = int(S[S_QOFF])
@@ -216,19 +206,7 @@ def field_link_wrench(i, v, gi, Rw, pw, t, hyd, out, dM, W):
                 gx = v[3] - ul[0] + wy * pz - wz * py
                 gy = v[4] - ul[1] + wz * px - wx * pz
                 gz = v[5] - ul[2] + wx * py - wy * px
-                ga = gx * ex + gy * ey + gz * ez
-                nx, ny, nz = gx - ga * ex, gy - ga * ey, gz - ga * ez
-                sp = math.sqrt(nx * nx + ny * ny + nz * nz)
-                if kind == 0 and S[S_G] > 0.0:
-                    c = -cn * wgt * white_speed(sp, S[S_G], S[S_W1], S[S_W2])
-                else:
-                    c = -cn * wgt * cd_speed(kind, S[S_CD], TRE, TCD, t0, t1, sp, D, nu)
-                fx, fy, fz = c * nx, c * ny, c * nz
-                if ca != 0.0:
-                    fa = -ca * wgt * abs(ga) * ga
-                    fx += fa * ex
-                    fy += fa * ey
-                    fz += fa * ez
+                fx, fy, fz, sp = strip_drag(gx, gy, gz, S, TRE, TCD, cn * wgt, ca * wgt, nu)
                 if nu > 0.0:
                     re = sp * D / nu
                     if re > remax:

@@ -92,6 +92,30 @@ def white_speed(s, g, w1, w2):
 
 
 @jit
+def strip_drag(gx, gy, gz, S, TRE, TCD, cn, ca, nu):
+    """(fx, fy, fz, |w_n|): the drag force of one strip, link coordinates, for the strip's
+    velocity relative to the water w = (gx, gy, gz) and segment row S (hydro/packing.py):
+    −cn C_d(Re)|w_n| w_n − ca |w_a| w_a e, cn = ½ ρ κ D ds and ca = ½ ρ π D C_f ds."""
+    ex, ey, ez = S[S_E], S[S_E + 1], S[S_E + 2]
+    D = S[S_D]
+    ga = gx * ex + gy * ey + gz * ez
+    nx, ny, nz = gx - ga * ex, gy - ga * ey, gz - ga * ez
+    sp = math.sqrt(nx * nx + ny * ny + nz * nz)
+    kind = int(S[S_KIND])
+    if kind == 0 and S[S_G] > 0.0:
+        c = -cn * white_speed(sp, S[S_G], S[S_W1], S[S_W2])
+    else:
+        c = -cn * cd_speed(kind, S[S_CD], TRE, TCD, int(S[S_T0]), int(S[S_T1]), sp, D, nu)
+    fx, fy, fz = c * nx, c * ny, c * nz
+    if ca != 0.0:
+        fa = -ca * abs(ga) * ga
+        fx += fa * ex
+        fy += fa * ey
+        fz += fa * ez
+    return fx, fy, fz, sp
+
+
+@jit
 def drag_link(i, v, u, hyd, out):
     """out (6,) += the strip-theory drag wrench on link i (link coordinates, about its origin);
     v (6,) the link twist, u (3,) the current in link coordinates. Updates REMAX."""
@@ -107,8 +131,6 @@ def drag_link(i, v, u, hyd, out):
         if L == 0.0 or D == 0.0:
             continue
         ex, ey, ez = S[S_E], S[S_E + 1], S[S_E + 2]
-        kind = int(S[S_KIND])
-        t0, t1 = int(S[S_T0]), int(S[S_T1])
         cn = 0.5 * rho * D * S[S_KAPPA] * L
         ca = 0.5 * rho * math.pi * D * S[S_SKIN] * L
         q0 = int(S[S_QOFF])
@@ -121,19 +143,7 @@ def drag_link(i, v, u, hyd, out):
             gx = rx + wy * pz - wz * py
             gy = ry + wz * px - wx * pz
             gz = rz + wx * py - wy * px
-            ga = gx * ex + gy * ey + gz * ez
-            nx, ny, nz = gx - ga * ex, gy - ga * ey, gz - ga * ez
-            sp = math.sqrt(nx * nx + ny * ny + nz * nz)
-            if kind == 0 and S[S_G] > 0.0:
-                c = -cn * wgt * white_speed(sp, S[S_G], S[S_W1], S[S_W2])
-            else:
-                c = -cn * wgt * cd_speed(kind, S[S_CD], TRE, TCD, t0, t1, sp, D, nu)
-            fx, fy, fz = c * nx, c * ny, c * nz
-            if ca != 0.0:
-                fa = -ca * wgt * abs(ga) * ga
-                fx += fa * ex
-                fy += fa * ey
-                fz += fa * ez
+            fx, fy, fz, sp = strip_drag(gx, gy, gz, S, TRE, TCD, cn * wgt, ca * wgt, nu)
             out[0] += py * fz - pz * fy
             out[1] += pz * fx - px * fz
             out[2] += px * fy - py * fx
