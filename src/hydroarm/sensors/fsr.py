@@ -39,6 +39,7 @@ from typing import Literal
 
 import numpy as np
 
+from hydroarm.sensors.readout import as_resistances
 from hydroarm.validation import InputError
 
 #: Standard gravity (m/s²): the datasheet's grams to newtons.
@@ -355,7 +356,7 @@ class FSR:
         """The applied force (N, >= 0) that gives ``resistance`` (Ω) on the loading branch:
         the inverse of :meth:`resistance`. Readings above R(actuation) give 0 N; readings below
         R(saturation) give the saturation force (less the preload)."""
-        R = _as_resistance(resistance)
+        R = as_resistances(resistance)
         with np.errstate(divide="ignore"):
             lnR = np.log(np.maximum(R / self._static, 1e-300))
         lnF = _lin_extrap(-lnR, -self._ln_r, self._ln_f)
@@ -407,18 +408,6 @@ class FSR:
         for k in range(T):
             out[k] = s.step(F[k], None if times is None else times[k], None if z is None else z[k])
         return out[0] if scalar else out
-
-
-def _as_resistance(resistance) -> np.ndarray:
-    try:
-        R = np.asarray(resistance, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"resistance must be an array of numbers (Ω), got {resistance!r}"
-        ) from None
-    if np.isnan(R).any() or (R < 0).any():
-        raise InputError("resistance must be >= 0 Ω (inf: open circuit), never NaN")
-    return R
 
 
 @functools.lru_cache(maxsize=1)

@@ -36,7 +36,9 @@ def _num(v, name: str, unit: str, positive: bool = False, nonzero: bool = False)
     return x
 
 
-def _resistances(resistance) -> np.ndarray:
+def as_resistances(resistance) -> np.ndarray:
+    """``resistance`` (Ω) as a float array; InputError unless every entry is ≥ 0 (inf: an
+    open circuit)."""
     try:
         R = np.asarray(resistance, dtype=float)
     except (TypeError, ValueError):
@@ -77,7 +79,7 @@ class Divider:
 
     def voltage(self, resistance) -> np.ndarray:
         """Output voltage (V) for the FSR's ``resistance`` (Ω; inf: open → 0 V)."""
-        R = _resistances(resistance)
+        R = as_resistances(resistance)
         return self.supply * self.r_m / (self.r_m + R)
 
     def resistance(self, voltage) -> np.ndarray:
@@ -91,7 +93,7 @@ class Divider:
 
     def current(self, resistance) -> np.ndarray:
         """Current through the FSR (A): V+ / (R_M + R_FSR)."""
-        return self.supply / (self.r_m + _resistances(resistance))
+        return self.supply / (self.r_m + as_resistances(resistance))
 
 
 @dataclass(frozen=True)
@@ -121,7 +123,7 @@ class TransimpedanceAmp:
 
     def voltage(self, resistance) -> np.ndarray:
         """Output voltage (V) for the FSR's ``resistance`` (Ω; inf: open → 0 V), clipped."""
-        R = _resistances(resistance)
+        R = as_resistances(resistance)
         with np.errstate(divide="ignore"):
             V = -self.v_ref * self.r_g / R
         return np.clip(V, self.v_min, self.v_max)
@@ -136,7 +138,7 @@ class TransimpedanceAmp:
 
     def current(self, resistance) -> np.ndarray:
         """Current through the FSR (A): |V_ref| / R_FSR."""
-        R = _resistances(resistance)
+        R = as_resistances(resistance)
         with np.errstate(divide="ignore"):
             return -self.v_ref / R
 
