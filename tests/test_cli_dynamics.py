@@ -61,7 +61,9 @@ def test_text_output_and_degrees():
     assert r.exit_code == 0, r.output
     assert "M(q):" in r.output and "buoyancy" in r.output and "seawater" in r.output
     G = hydroarm.gravity_torque(SEED, [0, np.pi / 2, 0], env="seawater")
-    assert f"{G[1]:.6g}"[:5] in r.output or abs(G[1]) < 1e-9
+    from hydroarm.cli.tables import vec
+
+    assert f"G(q)        = {vec(G)}" in r.output
 
 
 def test_bad_input_is_one_line():

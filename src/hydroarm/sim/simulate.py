@@ -312,7 +312,7 @@ def _energy(sc, t, q, qd, tau_held, tau_stop, effects) -> dict[str, np.ndarray]:
         out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(t))
         return out
 
-    if sc.output_every % sc.control_every == 0 and sc.output_every == sc.control_every:
+    if sc.output_every == sc.control_every:
         work_held = np.zeros_like(t)
         work_held[1:] = np.cumsum(np.einsum("ti,ti->t", tau_held[:-1], np.diff(q, axis=0)))
     else:
