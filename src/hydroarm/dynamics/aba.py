@@ -28,27 +28,47 @@ from hydroarm.dynamics.spatial_nb import (
 )
 from hydroarm.hydro.field_nb import field_link_wrench
 from hydroarm.hydro.packing import E_FIELD, E_ON, VACUUM
-from hydroarm.hydro.wrench_nb import hydro_link_wrench
+from hydroarm.hydro.wrench_nb import FL_F, FL_G, FL_LEN, FL_U, FL_UD, FL_V, fluid_wrenches
 
 #: rows of the aba scratch W (…, 6)
-ABA_W = 28
+ABA_W = 24
 
 
 @jit
 def aba_core(
-    rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd, Rs, ps, V, C, IA, pA, U, W, W6, du
+    rows,
+    q,
+    qd,
+    tau,
+    base,
+    fext,
+    use_fext,
+    friction,
+    hyd,
+    qdd,
+    Rs,
+    ps,
+    V,
+    C,
+    IA,
+    pA,
+    U,
+    W,
+    W6,
+    du,
+    FL,
 ):
     """q̈ (n,) for one state; ``hyd`` the packed fluid (see rnea); the other arrays are scratch
     of shapes (n,3,3), (n,3), (n,6), (n,6), (n,6,6), (n,6), (n,6), W (ABA_W, 6),
-    W6 (3, 6, 6), du (n, 2). Allocation-free."""
+    W6 (3, 6, 6), du (n, 2), FL (n, FL_LEN). Allocation-free."""
     n = rows.shape[0]
     vp, gg, Iv, pa, ap, a = W[0], W[1], W[2], W[3], W[4], W[5]
-    uu, fh, HW = W[6], W[7], W[8:12]
+    uu, fh = W[6], W[7]
     g, gi = gg[0:3], gg[3:6]
-    u, ui, ud, udi = uu[0:3], uu[3:6], W[12, 0:3], W[12, 3:6]
+    u, ui, ud, udi = uu[0:3], uu[3:6], W[8, 0:3], W[8, 3:6]
     fluid = hyd[5][E_ON] != 0.0
     field = hyd[5][E_FIELD] != 0.0
-    Rw, pw, dM, FW = W[13:16, 0:3], W[13:16, 3], W[16:22], W[22:28]
+    Rw, pw, dM, FW = W[9:12, 0:3], W[9:12, 3], W[12:18], W[18:24]
     if field:
         field_mode_start(base, Rw, pw)
     Ia = W6[0]
@@ -107,16 +127,23 @@ def aba_core(
         elif fluid:
             rotate_to_child(R, u, ui)
             rotate_to_child(R, ud, udi)
-            hydro_link_wrench(i, V[i], gi, ui, udi, hyd, fh, HW)
             for k in range(6):
-                pA[i, k] -= fh[k]
+                FL[i, FL_V + k] = V[i, k]
             for k in range(3):
+                FL[i, FL_G + k] = gi[k]
+                FL[i, FL_U + k] = ui[k]
+                FL[i, FL_UD + k] = udi[k]
                 u[k] = ui[k]
                 ud[k] = udi[k]
         for k in range(6):
             vp[k] = V[i, k]
         for k in range(3):
             g[k] = gi[k]
+    if fluid and not field:
+        fluid_wrenches(n, FL, hyd)
+        for i in range(n):
+            for k in range(6):
+                pA[i, k] -= FL[i, FL_F + k]
     for i in range(n - 1, -1, -1):
         row = rows[i]
         for r in range(6):
@@ -164,7 +191,7 @@ def aba_core(
 @jit
 def aba_workspace(n):
     """The scratch arrays of aba_core, carved out of one allocation."""
-    size = 9 * n + 3 * n + 6 * n * 2 + 36 * n + 6 * n * 2 + 6 * ABA_W + 108 + 2 * n
+    size = 9 * n + 3 * n + 6 * n * 2 + 36 * n + 6 * n * 2 + 6 * ABA_W + 108 + 2 * n + FL_LEN * n
     buf = np.empty(size)
     o = 0
     Rs = buf[o : o + 9 * n].reshape((n, 3, 3))
@@ -186,13 +213,15 @@ def aba_workspace(n):
     W6 = buf[o : o + 108].reshape((3, 6, 6))
     o += 108
     du = buf[o : o + 2 * n].reshape((n, 2))
-    return Rs, ps, V, C, IA, pA, U, W, W6, du
+    o += 2 * n
+    FL = buf[o : o + FL_LEN * n].reshape((n, FL_LEN))
+    return Rs, ps, V, C, IA, pA, U, W, W6, du, FL
 
 
 @jit
 def aba(rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd):
     """q̈ (n,) for one state (the kernel entry point)."""
-    Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(rows.shape[0])
+    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = aba_workspace(rows.shape[0])
     aba_core(
         rows,
         q,
@@ -214,18 +243,19 @@ def aba(rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd):
         W,
         W6,
         du,
+        FL,
     )
 
 
 @jit
 def aba_rigid(rows, q, qd, tau, base, fext, use_fext, friction, qdd):
     """q̈ (n,) for one state in vacuum: the rigid-body kernel entry point (no fluid arrays)."""
-    Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(rows.shape[0])
+    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = aba_workspace(rows.shape[0])
     LH, SH, QP, TRE, TCD, ENV, FLOW = VACUUM
     hyd = (LH, SH, QP, TRE, TCD, ENV, du[0, 0:1], FLOW)
     aba_core(
         rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd, Rs, ps, V, C, IA, pA, U, W,
-        W6, du,
+        W6, du, FL,
     )  # fmt: skip
 
 
@@ -233,7 +263,7 @@ def aba_rigid(rows, q, qd, tau, base, fext, use_fext, friction, qdd):
 def aba_batch(rows, Q, QD, TAU, BASE, FEXT, use_fext, friction, hyd, QDD):
     """q̈ (N, n) for a batch of states."""
     N, n = Q.shape
-    Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(n)
+    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = aba_workspace(n)
     for k in range(N):
         aba_core(
             rows,
@@ -256,4 +286,5 @@ def aba_batch(rows, Q, QD, TAU, BASE, FEXT, use_fext, friction, hyd, QDD):
             W,
             W6,
             du,
+            FL,
         )

@@ -43,10 +43,10 @@ from hydroarm.dynamics.spatial_nb import (
 )
 from hydroarm.hydro.field_nb import field_link_wrench
 from hydroarm.hydro.packing import E_FIELD, E_ON, VACUUM
-from hydroarm.hydro.wrench_nb import hydro_link_wrench
+from hydroarm.hydro.wrench_nb import FL_F, FL_G, FL_LEN, FL_U, FL_UD, FL_V, fluid_wrenches
 
 #: rows of the rnea workspace W (…, 6)
-RNEA_W = 29
+RNEA_W = 25
 
 
 @jit
@@ -77,18 +77,18 @@ def friction_torque(row, qd):
 
 
 @jit
-def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W):
+def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W, FL):
     """One state: τ (n,) and the joint wrenches F (n, 6); Rs (n,3,3), ps (n,3) get the link
     transforms; ``hyd`` the packed fluid (hydro/packing.py; ENV[E_ON] = 0: none); W
-    (RNEA_W, 6) is scratch. Allocation-free."""
+    (RNEA_W, 6) and FL (n, FL_LEN) are scratch. Allocation-free."""
     n = rows.shape[0]
     v, a, vp, ap, tmp, Iv, gg = W[0], W[1], W[2], W[3], W[4], W[5], W[6]
-    uu, fh, HW = W[7], W[8], W[9:13]
+    uu, fh = W[7], W[8]
     g, gi = gg[0:3], gg[3:6]
-    u, ui, ud, udi = uu[0:3], uu[3:6], W[13, 0:3], W[13, 3:6]
+    u, ui, ud, udi = uu[0:3], uu[3:6], W[9, 0:3], W[9, 3:6]
     fluid = hyd[5][E_ON] != 0.0
     field = hyd[5][E_FIELD] != 0.0
-    Rw, pw, dM, FW = W[14:17, 0:3], W[14:17, 3], W[17:23], W[23:29]
+    Rw, pw, dM, FW = W[10:13, 0:3], W[10:13, 3], W[13:19], W[19:25]
     if field:
         field_mode_start(base, Rw, pw)
     for k in range(6):
@@ -141,10 +141,12 @@ def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs,
         elif fluid:
             rotate_to_child(R, u, ui)
             rotate_to_child(R, ud, udi)
-            hydro_link_wrench(i, v, gi, ui, udi, hyd, fh, HW)
             for k in range(6):
-                f[k] -= fh[k]
+                FL[i, FL_V + k] = v[k]
             for k in range(3):
+                FL[i, FL_G + k] = gi[k]
+                FL[i, FL_U + k] = ui[k]
+                FL[i, FL_UD + k] = udi[k]
                 u[k] = ui[k]
                 ud[k] = udi[k]
         for k in range(6):
@@ -152,6 +154,11 @@ def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs,
             ap[k] = a[k]
         for k in range(3):
             g[k] = gi[k]
+    if fluid and not field:
+        fluid_wrenches(n, FL, hyd)
+        for i in range(n):
+            for k in range(6):
+                F[i, k] -= FL[i, FL_F + k]
     for i in range(n - 1, -1, -1):
         row = rows[i]
         f = F[i]
@@ -174,7 +181,8 @@ def rnea(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau):
     Rs = np.empty((n, 3, 3))
     ps = np.empty((n, 3))
     W = np.empty((RNEA_W, 6))
-    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W)
+    FL = np.empty((n, FL_LEN))
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W, FL)
 
 
 @jit
@@ -189,7 +197,8 @@ def rnea_rigid(rows, q, qd, qdd, base, fext, use_fext, friction, tau):
     W = buf[18 * n :].reshape((RNEA_W, 6))
     LH, SH, QP, TRE, TCD, ENV, FLOW = VACUUM
     hyd = (LH, SH, QP, TRE, TCD, ENV, W[0, 0:1], FLOW)
-    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W)
+    # vacuum: the fluid scratch FL is never touched, W stands in for it
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W, W)
 
 
 @jit
@@ -200,6 +209,7 @@ def rnea_batch(rows, Q, QD, QDD, BASE, FEXT, use_fext, friction, hyd, TAU):
     Rs = np.empty((n, 3, 3))
     ps = np.empty((n, 3))
     W = np.empty((RNEA_W, 6))
+    FL = np.empty((n, FL_LEN))
     for k in range(N):
         rnea_core(
             rows,
@@ -216,6 +226,7 @@ def rnea_batch(rows, Q, QD, QDD, BASE, FEXT, use_fext, friction, hyd, TAU):
             Rs,
             ps,
             W,
+            FL,
         )
 
 
@@ -223,9 +234,10 @@ def rnea_batch(rows, Q, QD, QDD, BASE, FEXT, use_fext, friction, hyd, TAU):
 def rnea_details(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, V, A):
     """τ, joint wrenches F (n,6), link transforms and link spatial velocities V and
     accelerations A (n, 6), link coordinates."""
-    W = np.empty((RNEA_W, 6))
-    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W)
     n = rows.shape[0]
+    W = np.empty((RNEA_W, 6))
+    FL = np.empty((n, FL_LEN))
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W, FL)
     vp = base[0:6].copy()
     ap = base[6:12].copy()
     tmp = np.empty(6)

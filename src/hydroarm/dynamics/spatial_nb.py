@@ -12,7 +12,11 @@ import numpy as np
 
 from hydroarm.dynamics.packing import B_PV, B_RV, COL_PA, COL_PB, COL_RA, COL_RB, COL_TYPE  # noqa: E402
 
-jit = nb.njit(cache=True, fastmath=False, nogil=True)
+jit = nb.njit(cache=True, fastmath=False, nogil=True, error_model="numpy")
+#: for helpers of the hot loops that take arrays: inlined in Numba's IR, so the caller needs no
+#: call and can drop the reference counting of its arrays (a call that passes arrays makes the
+#: caller incref and decref every array it holds, ≈ 10 ns each, on every pass)
+jit_inline = nb.njit(cache=True, fastmath=False, nogil=True, inline="always", error_model="numpy")
 
 
 @jit

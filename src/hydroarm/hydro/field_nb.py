@@ -206,7 +206,7 @@ def field_link_wrench(i, v, gi, Rw, pw, t, hyd, out, dM, W):
                 gx = v[3] - ul[0] + wy * pz - wz * py
                 gy = v[4] - ul[1] + wz * px - wx * pz
                 gz = v[5] - ul[2] + wx * py - wy * px
-                fx, fy, fz, sp = strip_drag(gx, gy, gz, S, TRE, TCD, cn * wgt, ca * wgt, nu)
+                fx, fy, fz, sp = strip_drag(gx, gy, gz, SH, k, TRE, TCD, cn * wgt, ca * wgt, nu)
                 if nu > 0.0:
                     re = sp * D / nu
                     if re > remax:

@@ -96,7 +96,7 @@ def run_chunk(
     next step, n_events)."""
     n = rows.shape[0]
     friction = True
-    Rs, ps, V, C, IA, pA, U, W, W6, du = aba_workspace(n)
+    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = aba_workspace(n)
     F = np.empty((n, 6))
     Rr = np.empty((n, 3, 3))
     pr = np.empty((n, 3))
@@ -162,6 +162,7 @@ def run_chunk(
                     Rr,
                     pr,
                     WR,
+                    FL,
                 )
             else:
                 for i in range(n):
@@ -175,7 +176,7 @@ def run_chunk(
                     for j in range(21, cb.shape[0]):  # vehicle pose and time
                         cb[j] = CBASE[cbi, j]
                     rnea_core(
-                        crows, qm, zeros, zeros, cb, fext, False, False, chyd, tq, F, Rr, pr, WR
+                        crows, qm, zeros, zeros, cb, fext, False, False, chyd, tq, F, Rr, pr, WR, FL
                     )
                     for i in range(n):
                         tau_hold[i] += tq[i]
@@ -209,88 +210,46 @@ def run_chunk(
                 OUT_STOP[o, i] = ts[i]
         if k == k_stop:
             return 0, k, n_events
-        # --- step
+        # --- step: one stage (semi-implicit Euler) or four (RK4)
+        for stage in range(1 if method == 1 else 4):
+            if stage == 0:
+                for j in range(2 * n):
+                    xs[j] = x[j]
+                bb = b0
+            elif stage == 1:
+                for j in range(2 * n):
+                    xs[j] = x[j] + 0.5 * dt * k1s[j]
+                bb = b1
+            elif stage == 2:
+                for j in range(2 * n):
+                    xs[j] = x[j] + 0.5 * dt * k2s[j]
+                bb = b1
+            else:
+                for j in range(2 * n):
+                    xs[j] = x[j] + dt * k3s[j]
+                bb = b2
+            qs = xs[0:n]
+            qds = xs[n : 2 * n]
+            if enforce:
+                stop_torque(qs, qds, lo, hi, ks, ds, tq)
+            else:
+                for i in range(n):
+                    tq[i] = 0.0
+            for i in range(n):
+                tq[i] += tau_hold[i]
+            aba_core(
+                rows, qs, qds, tq, BASE[bb], fext, False, friction, hyd, acc, Rs, ps, V, C, IA,
+                pA, U, W, W6, du, FL,
+            )  # fmt: skip
+            kk = k1s if stage == 0 else (k2s if stage == 1 else (k3s if stage == 2 else k4s))
+            for i in range(n):
+                kk[i] = qds[i]
+                kk[n + i] = acc[i]
         if method == 1:
             for i in range(n):
-                tq[i] = tau_hold[i] + ts[i]
-            aba_core(
-                rows,
-                q,
-                qd,
-                tq,
-                BASE[b0],
-                fext,
-                False,
-                friction,
-                hyd,
-                acc,
-                Rs,
-                ps,
-                V,
-                C,
-                IA,
-                pA,
-                U,
-                W,
-                W6,
-                du,
-            )
-            for i in range(n):
-                x[n + i] += dt * acc[i]
+                x[n + i] += dt * k1s[n + i]
                 x[i] += dt * x[n + i]
         else:
-            for stage in range(4):
-                if stage == 0:
-                    for j in range(2 * n):
-                        xs[j] = x[j]
-                    bb = b0
-                elif stage == 1:
-                    for j in range(2 * n):
-                        xs[j] = x[j] + 0.5 * dt * k1s[j]
-                    bb = b1
-                elif stage == 2:
-                    for j in range(2 * n):
-                        xs[j] = x[j] + 0.5 * dt * k2s[j]
-                    bb = b1
-                else:
-                    for j in range(2 * n):
-                        xs[j] = x[j] + dt * k3s[j]
-                    bb = b2
-                qs = xs[0:n]
-                qds = xs[n : 2 * n]
-                if enforce:
-                    stop_torque(qs, qds, lo, hi, ks, ds, tq)
-                else:
-                    for i in range(n):
-                        tq[i] = 0.0
-                for i in range(n):
-                    tq[i] += tau_hold[i]
-                aba_core(
-                    rows,
-                    qs,
-                    qds,
-                    tq,
-                    BASE[bb],
-                    fext,
-                    False,
-                    friction,
-                    hyd,
-                    acc,
-                    Rs,
-                    ps,
-                    V,
-                    C,
-                    IA,
-                    pA,
-                    U,
-                    W,
-                    W6,
-                    du,
-                )
-                kk = k1s if stage == 0 else (k2s if stage == 1 else (k3s if stage == 2 else k4s))
-                for i in range(n):
-                    kk[i] = qds[i]
-                    kk[n + i] = acc[i]
             for j in range(2 * n):
                 x[j] += dt / 6.0 * (k1s[j] + 2.0 * k2s[j] + 2.0 * k3s[j] + k4s[j])
         # --- events and divergence
