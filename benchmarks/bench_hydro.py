@@ -4,9 +4,11 @@ Run: ``python benchmarks/bench_hydro.py``. The seed arm in seawater at 15 °C wi
 (0.3, 0.1, 0) m/s: added mass, buoyancy, strip-theory drag (White C_d, default Gauss points),
 the current's terms. Reported as µs and ratios hydroarm / Pinocchio:
 
-- forward dynamics, the ABA kernel entry point per call with every effect (the compiled overload
-  resolved once, common.resolved; also through Numba's dispatcher), against pin.aba (rigid;
-  target ≤ 3×);
+- forward dynamics per call with every effect, against pin.aba (rigid; target ≤ 3×): the
+  per-call entry point ``aba_packed`` (dynamics/packed.py: the model and its fluid in one
+  buffer, a reusable workspace, like Pinocchio's (model, data)), and the general entry ``aba``
+  (rows and eight fluid arrays); both with the compiled overload resolved once
+  (common.resolved), ``aba`` also through Numba's dispatcher;
 - batched inverse dynamics with every effect, N = 1000, per sample against pin.rnea per call
   (target ≤ 3×);
 - the same kernels in vacuum, to show what the water costs;
@@ -18,9 +20,10 @@ from __future__ import annotations
 import numpy as np
 
 import hydroarm
-from common import per_call, pinocchio_model, report, resolved
+from common import interleaved, per_call, pinocchio_model, report, resolved
 from hydroarm.dynamics.aba import aba
 from hydroarm.dynamics.api import base_array
+from hydroarm.dynamics.packed import aba_packed, pack_model, packed_workspace
 from hydroarm.dynamics.rnea import rnea_batch
 from hydroarm.hydro.packing import hydro_arrays, hydro_rows
 
@@ -56,30 +59,36 @@ def main() -> None:
     args_w = (rows_w, q, qd, tau, base_w, fext, False, True, hyd_w, a)
     args_v = (rows_v, q, qd, tau, base_v, fext, False, True, hyd_v, a)
     aba_e = resolved(aba, *args_w)
-    t_aba_w = per_call(lambda: aba_e(*args_w))
-    t_aba_v = per_call(lambda: aba_e(*args_v))
-    t_aba_wd = per_call(lambda: aba(*args_w))
-    t_id_w = (
-        per_call(
-            lambda: rnea_batch(rows_w, Q, QD, QDD, BASE_W, FEXT, False, True, hyd_w, TAU),
-            min_time=0.5,
-        )
-        / N_BATCH
+    MB_w, MB_v = pack_model(arm, env), pack_model(arm, None)
+    WS = packed_workspace(MB_w)
+    pargs_w = (MB_w, WS, q, qd, tau, base_w, a)
+    pargs_v = (MB_v, WS, q, qd, tau, base_v, a)
+    abp_e = resolved(aba_packed, *pargs_w)
+    assert np.allclose(a, hydroarm.forward_dynamics(arm, q, qd, tau, env=env), atol=1e-10)
+    t = interleaved(
+        {
+            "abp_w": lambda: abp_e(*pargs_w),
+            "abp_v": lambda: abp_e(*pargs_v),
+            "aba_w": lambda: aba_e(*args_w),
+            "aba_v": lambda: aba_e(*args_v),
+            "aba_wd": lambda: aba(*args_w),
+            "id_w": lambda: rnea_batch(rows_w, Q, QD, QDD, BASE_W, FEXT, False, True, hyd_w, TAU),
+            "id_v": lambda: rnea_batch(rows_v, Q, QD, QDD, BASE_V, FEXT, False, True, hyd_v, TAU),
+            "p_aba": lambda: pin.aba(pm, pd, q, qd, tau),
+            "p_rnea": lambda: pin.rnea(pm, pd, q, qd, tau),
+        }
     )
-    t_id_v = (
-        per_call(
-            lambda: rnea_batch(rows_v, Q, QD, QDD, BASE_V, FEXT, False, True, hyd_v, TAU),
-            min_time=0.5,
-        )
-        / N_BATCH
-    )
-    p_aba = per_call(lambda: pin.aba(pm, pd, q, qd, tau))
-    p_rnea = per_call(lambda: pin.rnea(pm, pd, q, qd, tau))
+    t_aba_w, t_aba_v, t_aba_wd = t["aba_w"], t["aba_v"], t["aba_wd"]
+    t_abp_w, t_abp_v = t["abp_w"], t["abp_v"]
+    t_id_w, t_id_v = t["id_w"] / N_BATCH, t["id_v"] / N_BATCH
+    p_aba, p_rnea = t["p_aba"], t["p_rnea"]
     f_fd = per_call(lambda: hydroarm.forward_dynamics(arm, q, qd, tau, env=env))
     f_id = per_call(lambda: hydroarm.inverse_dynamics(arm, q, qd, tau, env=env))
     report(
         "Seed arm in seawater with a current, every hydro effect (µs; ratios hydroarm / pin)",
         [
+            ("aba_packed, water", t_abp_w * 1e6, "pin.aba", p_aba * 1e6, t_abp_w / p_aba),
+            ("aba_packed, vacuum", t_abp_v * 1e6, "pin.aba", p_aba * 1e6, t_abp_v / p_aba),
             ("aba kernel, water", t_aba_w * 1e6, "pin.aba", p_aba * 1e6, t_aba_w / p_aba),
             ("aba kernel, vacuum", t_aba_v * 1e6, "pin.aba", p_aba * 1e6, t_aba_v / p_aba),
             ("aba via dispatcher, water", t_aba_wd * 1e6, "pin.aba", p_aba * 1e6, t_aba_wd / p_aba),

@@ -25,6 +25,22 @@ def per_call(fn, min_time: float = 0.2, repeat: int = 5) -> float:
     return min(timer.repeat(repeat=repeat, number=number)) / number
 
 
+def interleaved(fns: dict, rounds: int = 9, min_time: float = 0.05) -> dict:
+    """Best time of one call (s) of each function in ``fns`` (name -> callable), measured in
+    ``rounds`` interleaved rounds (a, b, c, a, b, c, ...) so that a slow spell of a shared
+    machine hits every contender alike rather than whichever ran during it."""
+    timers = {k: timeit.Timer(f) for k, f in fns.items()}
+    numbers = {}
+    for k, t in timers.items():
+        n, _ = t.autorange()
+        numbers[k] = max(1, int(n * min_time / 0.2))
+    best = {k: float("inf") for k in fns}
+    for _ in range(rounds):
+        for k, t in timers.items():
+            best[k] = min(best[k], t.timeit(numbers[k]) / numbers[k])
+    return best
+
+
 def pinocchio_model(model):
     """(pin.Model, pin.Data) of a hydroarm model, through its URDF export."""
     import pinocchio as pin

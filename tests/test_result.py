@@ -571,3 +571,31 @@ def test_import_stays_light():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def test_figures_drawn_in_parallel_are_the_same_files(tmp_path):
+    from matplotlib.image import imread
+
+    r = make_result(T=200)
+    one = r.plot(tmp_path / "one")  # default: one process per core
+    from hydroarm.viz.sim_plots import plot_result
+
+    three = plot_result(r, tmp_path / "three", workers=3)
+    seq = plot_result(r, tmp_path / "seq", workers=1)
+    assert [p.name for p in one] == [p.name for p in three] == [p.name for p in seq]
+    for a, b in zip(seq, three, strict=True):
+        assert np.array_equal(imread(a), imread(b)), a.name
+    assert _leftovers(tmp_path / "three") == []
+
+
+def test_a_failing_plot_worker_leaves_its_figures_to_the_parent(tmp_path, monkeypatch):
+    import hydroarm.viz.sim_plots as sp
+
+    def die(jobs, out, formats):
+        os._exit(3)  # a worker killed before it drew anything
+
+    monkeypatch.setattr(sp, "_render_in_child", die)
+    paths = sp.plot_result(make_result(T=50), tmp_path, workers=2)
+    assert [p.stem for p in paths] == list(FIGURES)
+    assert all(p.exists() for p in paths)
+    assert _leftovers(tmp_path) == []

@@ -22,8 +22,11 @@ from hydroarm.dynamics.spatial_nb import (
     inertia_to_parent_add,
     jit,
     joint_transform,
+    kernel,
     mat6_vec_add,
     motion_to_child,
+    view2,
+    view3,
     world_pose_step,
 )
 from hydroarm.hydro.field_nb import field_link_wrench
@@ -34,7 +37,7 @@ from hydroarm.hydro.wrench_nb import FL_F, FL_G, FL_LEN, FL_U, FL_UD, FL_V, flui
 ABA_W = 24
 
 
-@jit
+@kernel
 def aba_core(
     rows,
     q,
@@ -188,34 +191,44 @@ def aba_core(
             ap[k] = a[k] + row[COL_S + k] * qddi
 
 
+@kernel
+def aba_workspace_size(n):
+    """Length of the flat scratch buffer aba_views carves (float64 elements)."""
+    return 9 * n + 3 * n + 6 * n * 2 + 36 * n + 6 * n * 2 + 6 * ABA_W + 108 + 2 * n + FL_LEN * n
+
+
+@jit
+def aba_views(buf, n):
+    """The scratch arrays of aba_core, carved out of one flat buffer of aba_workspace_size(n)."""
+    o = 0
+    Rs = view3(buf, o, n, 3, 3)
+    o += 9 * n
+    ps = view2(buf, o, n, 3)
+    o += 3 * n
+    V = view2(buf, o, n, 6)
+    o += 6 * n
+    C = view2(buf, o, n, 6)
+    o += 6 * n
+    IA = view3(buf, o, n, 6, 6)
+    o += 36 * n
+    pA = view2(buf, o, n, 6)
+    o += 6 * n
+    U = view2(buf, o, n, 6)
+    o += 6 * n
+    W = view2(buf, o, ABA_W, 6)
+    o += 6 * ABA_W
+    W6 = view3(buf, o, 3, 6, 6)
+    o += 108
+    du = view2(buf, o, n, 2)
+    o += 2 * n
+    FL = view2(buf, o, n, FL_LEN)
+    return Rs, ps, V, C, IA, pA, U, W, W6, du, FL
+
+
 @jit
 def aba_workspace(n):
     """The scratch arrays of aba_core, carved out of one allocation."""
-    size = 9 * n + 3 * n + 6 * n * 2 + 36 * n + 6 * n * 2 + 6 * ABA_W + 108 + 2 * n + FL_LEN * n
-    buf = np.empty(size)
-    o = 0
-    Rs = buf[o : o + 9 * n].reshape((n, 3, 3))
-    o += 9 * n
-    ps = buf[o : o + 3 * n].reshape((n, 3))
-    o += 3 * n
-    V = buf[o : o + 6 * n].reshape((n, 6))
-    o += 6 * n
-    C = buf[o : o + 6 * n].reshape((n, 6))
-    o += 6 * n
-    IA = buf[o : o + 36 * n].reshape((n, 6, 6))
-    o += 36 * n
-    pA = buf[o : o + 6 * n].reshape((n, 6))
-    o += 6 * n
-    U = buf[o : o + 6 * n].reshape((n, 6))
-    o += 6 * n
-    W = buf[o : o + 6 * ABA_W].reshape((ABA_W, 6))
-    o += 6 * ABA_W
-    W6 = buf[o : o + 108].reshape((3, 6, 6))
-    o += 108
-    du = buf[o : o + 2 * n].reshape((n, 2))
-    o += 2 * n
-    FL = buf[o : o + FL_LEN * n].reshape((n, FL_LEN))
-    return Rs, ps, V, C, IA, pA, U, W, W6, du, FL
+    return aba_views(np.empty(aba_workspace_size(n)), n)
 
 
 @jit

@@ -16,10 +16,11 @@ from hydroarm.dynamics.spatial_nb import (
     inertia_to_parent_add,
     jit,
     joint_transform,
+    kernel,
 )
 
 
-@jit
+@kernel
 def crba_core(rows, q, M, IC, Rs, ps, W):
     """M (n, n) for one configuration; IC (n, 6, 6), Rs (n, 3, 3), ps (n, 3), W (3, 6, 6)
     scratch."""

@@ -37,8 +37,11 @@ from hydroarm.dynamics.spatial_nb import (
     force_to_parent_add,
     jit,
     joint_transform,
+    kernel,
     mat6_vec_add,
     motion_to_child,
+    view2,
+    view3,
     world_pose_step,
 )
 from hydroarm.hydro.field_nb import field_link_wrench
@@ -49,7 +52,7 @@ from hydroarm.hydro.wrench_nb import FL_F, FL_G, FL_LEN, FL_U, FL_UD, FL_V, flui
 RNEA_W = 25
 
 
-@jit
+@kernel
 def add_inertia_terms(dM, v, a, f, tmp):
     """f += dM a + v ×* (dM v): the inertia and velocity terms of an extra 6×6 inertia."""
     for r in range(6):
@@ -63,20 +66,20 @@ def add_inertia_terms(dM, v, a, f, tmp):
     crf_mul_add(v, tmp, f)
 
 
-@jit
+@kernel
 def rotate_to_child(R, x, out):
     """out = Rᵀ x for 3-vectors (a free vector from the parent's to the child's axes)."""
     for k in range(3):
         out[k] = R[0, k] * x[0] + R[1, k] * x[1] + R[2, k] * x[2]
 
 
-@jit
+@kernel
 def friction_torque(row, qd):
     """Viscous + smooth Coulomb friction b q̇ + F_c tanh(q̇/ε) of one joint (N·m or N)."""
     return row[COL_VISC] * qd + row[COL_COUL] * np.tanh(qd / row[COL_EPS])
 
 
-@jit
+@kernel
 def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W, FL):
     """One state: τ (n,) and the joint wrenches F (n, 6); Rs (n,3,3), ps (n,3) get the link
     transforms; ``hyd`` the packed fluid (hydro/packing.py; ENV[E_ON] = 0: none); W
@@ -185,20 +188,32 @@ def rnea(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau):
     rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W, FL)
 
 
+@kernel
+def rnea_workspace_size(n):
+    """Length of the flat scratch buffer rnea_views carves (float64 elements)."""
+    return 6 * n + 9 * n + 3 * n + 6 * RNEA_W + FL_LEN * n
+
+
+@jit
+def rnea_views(buf, n):
+    """(F, Rs, ps, W, FL): rnea_core's scratch carved out of one flat buffer."""
+    F = view2(buf, 0, n, 6)
+    Rs = view3(buf, 6 * n, n, 3, 3)
+    ps = view2(buf, 15 * n, n, 3)
+    W = view2(buf, 18 * n, RNEA_W, 6)
+    FL = view2(buf, 18 * n + 6 * RNEA_W, n, FL_LEN)
+    return F, Rs, ps, W, FL
+
+
 @jit
 def rnea_rigid(rows, q, qd, qdd, base, fext, use_fext, friction, tau):
     """τ (n,) for one state in vacuum: the rigid-body kernel entry point (no fluid arrays to
     pass; one scratch allocation)."""
     n = rows.shape[0]
-    buf = np.empty(6 * n + 9 * n + 3 * n + 6 * RNEA_W)
-    F = buf[: 6 * n].reshape((n, 6))
-    Rs = buf[6 * n : 15 * n].reshape((n, 3, 3))
-    ps = buf[15 * n : 18 * n].reshape((n, 3))
-    W = buf[18 * n :].reshape((RNEA_W, 6))
+    F, Rs, ps, W, FL = rnea_views(np.empty(rnea_workspace_size(n)), n)
     LH, SH, QP, TRE, TCD, ENV, FLOW = VACUUM
     hyd = (LH, SH, QP, TRE, TCD, ENV, W[0, 0:1], FLOW)
-    # vacuum: the fluid scratch FL is never touched, W stands in for it
-    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W, W)
+    rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs, ps, W, FL)
 
 
 @jit

@@ -9,17 +9,21 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
+from numpy.lib.stride_tricks import as_strided
 
 from hydroarm.dynamics.packing import B_PV, B_RV, COL_PA, COL_PB, COL_RA, COL_RB, COL_TYPE  # noqa: E402
 
+#: entry points and code that allocates or returns arrays
 jit = nb.njit(cache=True, fastmath=False, nogil=True, error_model="numpy")
-#: for helpers of the hot loops that take arrays: inlined in Numba's IR, so the caller needs no
-#: call and can drop the reference counting of its arrays (a call that passes arrays makes the
-#: caller incref and decref every array it holds, ≈ 10 ns each, on every pass)
-jit_inline = nb.njit(cache=True, fastmath=False, nogil=True, inline="always", error_model="numpy")
+#: allocation-free kernels and helpers that return no arrays: compiled without Numba's reference
+#: counting (_nrt=False). In the recursions every array view and every call passing arrays
+#: costs an atomic incref/decref pair (≈ 10 ns each), which made up most of the time of a
+#: 3-joint ABA; the callers (jit) own every array these see, so nothing can be freed early.
+#: Such a function must never allocate, nor return an array.
+kernel = nb.njit(cache=True, fastmath=False, nogil=True, error_model="numpy", _nrt=False)
 
 
-@jit
+@kernel
 def joint_transform(row, q, R, p):
     """(R, p) of ^{i-1}T_i(q) = (R_A, p_A) · J(q) · (R_B, p_B) for one packed joint row."""
     prismatic = row[COL_TYPE] != 0.0
@@ -41,7 +45,7 @@ def joint_transform(row, q, R, p):
         )
 
 
-@jit
+@kernel
 def motion_to_child(R, p, m, out):
     """out = X m: a motion vector from parent to child coordinates."""
     w0, w1, w2 = m[0], m[1], m[2]
@@ -53,7 +57,7 @@ def motion_to_child(R, p, m, out):
         out[3 + k] = R[0, k] * u0 + R[1, k] * u1 + R[2, k] * u2
 
 
-@jit
+@kernel
 def force_to_parent_add(R, p, f, out):
     """out += Xᵀ f: a force vector from child to parent coordinates, accumulated."""
     f0 = R[0, 0] * f[3] + R[0, 1] * f[4] + R[0, 2] * f[5]
@@ -70,7 +74,7 @@ def force_to_parent_add(R, p, f, out):
     out[5] += f2
 
 
-@jit
+@kernel
 def crm_mul(v, m, out):
     """out = v ×m m (motion cross product)."""
     w0, w1, w2, u0, u1, u2 = v[0], v[1], v[2], v[3], v[4], v[5]
@@ -83,7 +87,7 @@ def crm_mul(v, m, out):
     out[5] = w0 * b1 - w1 * b0 + u0 * a1 - u1 * a0
 
 
-@jit
+@kernel
 def crf_mul_add(v, f, out):
     """out += v ×* f (force cross product)."""
     w0, w1, w2, u0, u1, u2 = v[0], v[1], v[2], v[3], v[4], v[5]
@@ -96,7 +100,7 @@ def crf_mul_add(v, f, out):
     out[5] += w0 * f1 - w1 * f0
 
 
-@jit
+@kernel
 def mat6_vec_add(Irow, off, v, out):
     """out += I v with I (6×6) stored row-major in Irow[off:off+36]."""
     for r in range(6):
@@ -106,7 +110,7 @@ def mat6_vec_add(Irow, off, v, out):
         out[r] += s
 
 
-@jit
+@kernel
 def inertia_to_parent_add(R, p, I, out, S, T):
     """out += Xᵀ I X for a symmetric 6×6 (spatial or articulated inertia) in child
     coordinates, X the motion transform parent → child. S and T are (6, 6) scratch.
@@ -156,7 +160,7 @@ def inertia_to_parent_add(R, p, I, out, S, T):
             out[3 + r, 3 + c] += S[3 + r, 3 + c]
 
 
-@jit
+@kernel
 def world_pose_step(Rw, pw, R, p):
     """(Rw, pw) ← (Rw R, pw + Rw p): the child's world pose from the parent's and the joint
     transform (R, p). Row by row, in place."""
@@ -167,10 +171,26 @@ def world_pose_step(Rw, pw, R, p):
             Rw[r, c] = a0 * R[0, c] + a1 * R[1, c] + a2 * R[2, c]
 
 
-@jit
+@kernel
 def field_mode_start(base, Rw, pw):
     """The vehicle's world pose from the base array into (Rw, pw)."""
     for r in range(3):
         pw[r] = base[B_PV + r]
         for c in range(3):
             Rw[r, c] = base[B_RV + 3 * r + c]
+
+
+@jit
+def view2(buf, o, r, c):
+    """buf[o : o + r·c] as an (r, c) C-ordered view of the 1-D contiguous ``buf``. Built with
+    as_strided: Numba's reshape goes through a general C helper (≈ 50 ns a view), which for
+    the ~20 views of a per-call entry point cost more than a 3-joint recursion."""
+    k = buf.itemsize
+    return as_strided(buf[o : o + r * c], shape=(r, c), strides=(c * k, k))
+
+
+@jit
+def view3(buf, o, a, b, c):
+    """buf[o : o + a·b·c] as an (a, b, c) C-ordered view (see view2)."""
+    k = buf.itemsize
+    return as_strided(buf[o : o + a * b * c], shape=(a, b, c), strides=(b * c * k, c * k, k))

@@ -26,7 +26,13 @@ import math
 import numpy as np
 
 from hydroarm.dynamics.packing import B_T
-from hydroarm.dynamics.spatial_nb import field_mode_start, jit, joint_transform, world_pose_step
+from hydroarm.dynamics.spatial_nb import (
+    field_mode_start,
+    jit,
+    joint_transform,
+    kernel,
+    world_pose_step,
+)
 from hydroarm.hydro.flow_nb import flow_at
 from hydroarm.hydro.packing import (
     E_BUOY,
@@ -54,14 +60,14 @@ from hydroarm.hydro.wrench_nb import _crf_add, strip_drag
 _G2 = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
 
 
-@jit
+@kernel
 def _to_link(Rw, x, y, z, out):
     """out = Rwᵀ (x, y, z): a world vector in link coordinates."""
     for k in range(3):
         out[k] = Rw[0, k] * x + Rw[1, k] * y + Rw[2, k] * z
 
 
-@jit
+@kernel
 def _add_strip_mass(dM, px, py, pz, m, w):
     """dM += w Φ(p)ᵀ m' Φ(p), Φ = [−[p]×, I], m' (3, 3) row-major flat (9,) in ``m``."""
     # P = [p]×
@@ -89,7 +95,7 @@ def _add_strip_mass(dM, px, py, pz, m, w):
             dM[3 + r, 3 + c] += w * M[r][c]
 
 
-@jit
+@kernel
 def segment_wet_interval(S, Rw, pw, t, FLOW):
     """(s0, s1): the wetted part of segment row S (hydro/packing.py) of a link at world pose
     (Rw, pw), as fractions of its length."""
@@ -106,7 +112,7 @@ def segment_wet_interval(S, Rw, pw, t, FLOW):
     return wet_interval(ax, ay, az, bx, by, bz, t, FLOW)
 
 
-@jit
+@kernel
 def link_wet_added_mass(i, Rw, pw, t, hyd, dM):
     """dM (6, 6) = M_A of link i's wetted parts (link coordinates; 0 when added mass is off)."""
     LH, SH, ENV, FLOW = hyd[0], hyd[1], hyd[5], hyd[7]
@@ -147,7 +153,7 @@ def wet_added_mass_all(rows, hyd, q, base, DM, Rs, ps):
         link_wet_added_mass(i, Rw, pw, base[B_T], hyd, DM[i])
 
 
-@jit
+@kernel
 def field_link_wrench(i, v, gi, Rw, pw, t, hyd, out, dM, W):
     """out (6,) = the external fluid wrench of link i as the recursions need it (module
     docstring) and dM (6, 6) = M_A,wet; v (6,) link twist, gi (3,) gravity (link coords),

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 
-from hydroarm.dynamics.spatial_nb import jit
+from hydroarm.dynamics.spatial_nb import kernel
 from hydroarm.hydro.environment import (
     F_CUR,
     F_DEPTH,
@@ -56,7 +56,7 @@ from hydroarm.hydro.waves import (
 __all__ = ["depth_factors_at", "eta_at", "flow_at", "flow_views", "pack_flow", "schedule_scale"]
 
 
-@jit
+@kernel
 def schedule_scale(t, flow):
     """(s, ds/dt) of the packed piecewise-linear current schedule at time t (s): held beyond
     its ends, the right-hand slope at a breakpoint (as hydro/schedule_nb.current_at)."""
@@ -84,7 +84,7 @@ def schedule_scale(t, flow):
     return flow[os_ + lo] + ((t - flow[ot + lo]) / h) * d, d / h
 
 
-@jit
+@kernel
 def depth_factors_at(k, invden, zr, depth):
     """(C, S) = (cosh, sinh)(k(z'+d)) / sinh(kd) at height zr = z' above the still surface (m),
     held at the bed; ``depth`` < 0 is deep water (C = S = e^{kz'})."""
@@ -98,7 +98,7 @@ def depth_factors_at(k, invden, zr, depth):
     return e * (1.0 + math.exp(-2.0 * s)) * invden, e * -math.expm1(-2.0 * s) * invden
 
 
-@jit
+@kernel
 def eta_at(x, y, t, flow):
     """Wave elevation η (m above the still surface) at world (x, y) (m), time t (s); 0
     without waves."""
@@ -115,7 +115,7 @@ def eta_at(x, y, t, flow):
     return eta
 
 
-@jit
+@kernel
 def _profile(zr, flow):
     """The steady current (m/s, world) at height zr above the still surface (m)."""
     kind = int(flow[F_PKIND])
@@ -157,7 +157,7 @@ def _profile(zr, flow):
     )
 
 
-@jit
+@kernel
 def flow_at(x, y, z, t, flow, out_u, out_du):
     """Write the fluid velocity (m/s) and local acceleration ∂u/∂t (m/s²), world frame, at
     world point (x, y, z) (m) and time t (s) into ``out_u`` (3,) and ``out_du`` (3,): the

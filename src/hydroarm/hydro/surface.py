@@ -37,7 +37,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hydroarm.dynamics.spatial_nb import jit
+from hydroarm.dynamics.spatial_nb import kernel
 from hydroarm.hydro.environment import (
     F_AMP,
     F_HAS_SURF,
@@ -139,7 +139,7 @@ def clip_segment(p0, p1, radius, env: Environment, t=0.0) -> SegmentClip:
 
 
 # -------------------------------------------------------------------- compiled
-@jit
+@kernel
 def wet_interval(x0, y0, z0, x1, y1, z1, t, flow):
     """(s0, s1): the wetted part of the axis from world (x0, y0, z0) to (x1, y1, z1) (m) at
     time t (s), fractions of the length; ``flow`` = pack_flow(env). Allocation-free."""
@@ -165,7 +165,7 @@ def wet_interval(x0, y0, z0, x1, y1, z1, t, flow):
     return s, 1.0
 
 
-@jit
+@kernel
 def clip_cylinder(x0, y0, z0, x1, y1, z1, r, t, flow, out_c):
     """(s0, s1, volume): ``wet_interval`` and the strip-theory wetted volume π r² L (s1 − s0)
     (m³) of the cylinder of radius r (m); its centre (middle of the wetted axis, world m) is

@@ -24,8 +24,8 @@ from __future__ import annotations
 
 import math
 
-from hydroarm.dynamics.spatial_nb import jit, jit_inline
-from hydroarm.hydro.drag_coefficient import _cd_speed
+from hydroarm.dynamics.spatial_nb import kernel
+from hydroarm.hydro.drag_coefficient import cd_speed
 from hydroarm.hydro.packing import (
     E_AM,
     E_BUOY,
@@ -59,7 +59,7 @@ from hydroarm.hydro.packing import (
 )
 
 
-@jit_inline
+@kernel
 def _crf_add(w, v, n, f, out, sign):
     """out += sign · ([ω; v] ×* [n; f]) = sign · [ω×n + v×f; ω×f]; all (3,)-like."""
     out[0] += sign * (w[1] * n[2] - w[2] * n[1] + v[1] * f[2] - v[2] * f[1])
@@ -70,11 +70,7 @@ def _crf_add(w, v, n, f, out, sign):
     out[5] += sign * (w[0] * f[1] - w[1] * f[0])
 
 
-#: drag_coefficient.cd_speed, inlined into the strip loop
-_cd_speed_inline = jit_inline(_cd_speed)
-
-
-@jit_inline
+@kernel
 def white_speed(s, g, w1, w2):
     """White's (1991) C_d(Re)·s with Re = g s and the per-segment constants w1 = 6.8 g^-0.89,
     w2 = 1.96 g^-0.5 (hydro/packing.py): 1.18 s + w1 s^0.11 + w2 √s − 0.0004 Re s/(1 + 3.64e-7
@@ -85,118 +81,49 @@ def white_speed(s, g, w1, w2):
     return 1.18 * s + w1 * s**0.11 + w2 * math.sqrt(s) - 0.0004 * re * s / (1.0 + 3.64e-7 * re * re)
 
 
-@jit_inline
-def strip_drag(gx, gy, gz, SH, k, TRE, TCD, cn, ca, nu):
-    """(fx, fy, fz, |w_n|): the drag force of one strip of segment k (row k of SH,
-    hydro/packing.py), link coordinates, for the strip's velocity relative to the water
-    w = (gx, gy, gz): −cn C_d(Re)|w_n| w_n − ca |w_a| w_a e, cn = ½ ρ κ D ds and
-    ca = ½ ρ π D C_f ds. Indexes SH in place (no row views: each view costs two reference-count
-    calls in the hot loop)."""
-    ex, ey, ez = SH[k, S_E], SH[k, S_E + 1], SH[k, S_E + 2]
+@kernel
+def strip_normal(gx, gy, gz, ex, ey, ez):
+    """(nx, ny, nz, w_a, |w_n|): the parts of a strip's relative velocity w = (gx, gy, gz)
+    normal to and along its unit axis e."""
     ga = gx * ex + gy * ey + gz * ez
     nx, ny, nz = gx - ga * ex, gy - ga * ey, gz - ga * ez
-    sp = math.sqrt(nx * nx + ny * ny + nz * nz)
-    kind = int(SH[k, S_KIND])
-    if kind == 0 and SH[k, S_G] > 0.0:
-        c = -cn * white_speed(sp, SH[k, S_G], SH[k, S_W1], SH[k, S_W2])
+    return nx, ny, nz, ga, math.sqrt(nx * nx + ny * ny + nz * nz)
+
+
+@kernel
+def strip_force(nx, ny, nz, ga, ex, ey, ez, cds, cn, ca):
+    """(fx, fy, fz): a strip's drag −cn C_d|w_n| w_n − ca |w_a| w_a e from strip_normal's parts,
+    cds = C_d(Re)|w_n|, cn = ½ ρ κ D ds and ca = ½ ρ π D C_f ds."""
+    c = -cn * cds
+    fa = -ca * abs(ga) * ga
+    return c * nx + fa * ex, c * ny + fa * ey, c * nz + fa * ez
+
+
+@kernel
+def strip_drag(gx, gy, gz, SH, k, TRE, TCD, cn, ca, nu):
+    """(fx, fy, fz, |w_n|): the drag force of one strip of segment k (row k of SH,
+    hydro/packing.py), link coordinates, for its velocity relative to the water w = (gx, gy,
+    gz); strip_force's cn, ca. The field-mode kernel's entry; the uniform one (fluid_wrenches)
+    spells the same three steps out in its loop, where a call passing arrays would cost more
+    than the strip."""
+    ex, ey, ez = SH[k, S_E], SH[k, S_E + 1], SH[k, S_E + 2]
+    nx, ny, nz, ga, sp = strip_normal(gx, gy, gz, ex, ey, ez)
+    if SH[k, S_KIND] == 0.0 and SH[k, S_G] > 0.0:
+        cds = white_speed(sp, SH[k, S_G], SH[k, S_W1], SH[k, S_W2])
     else:
-        c = -cn * _cd_speed_inline(
-            kind, SH[k, S_CD], TRE, TCD, int(SH[k, S_T0]), int(SH[k, S_T1]), sp, SH[k, S_D], nu
-        )
-    fx, fy, fz = c * nx, c * ny, c * nz
-    if ca != 0.0:
-        fa = -ca * abs(ga) * ga
-        fx += fa * ex
-        fy += fa * ey
-        fz += fa * ez
+        cds = cd_speed(
+            int(SH[k, S_KIND]), SH[k, S_CD], TRE, TCD, int(SH[k, S_T0]), int(SH[k, S_T1]), sp,
+            SH[k, S_D], nu,
+        )  # fmt: skip
+    fx, fy, fz = strip_force(nx, ny, nz, ga, ex, ey, ez, cds, cn, ca)
     return fx, fy, fz, sp
 
 
-@jit_inline
-def drag_link(i, w, r, hyd):
-    """The strip-theory drag wrench on link i (link coordinates, about its origin) as six
-    scalars; w = (wx, wy, wz) the link's angular velocity, r = (rx, ry, rz) its origin's
-    velocity relative to the current (link coordinates). Updates REMAX."""
-    LH, SH, QP, TRE, TCD, ENV, REMAX = hyd[0], hyd[1], hyd[2], hyd[3], hyd[4], hyd[5], hyd[6]
-    rho = ENV[E_RHO]
-    nu = ENV[E_NU]
-    wx, wy, wz = w
-    rx, ry, rz = r
-    n0 = n1 = n2 = f0 = f1 = f2 = 0.0
-    for k in range(int(LH[i, L_S0]), int(LH[i, L_S1])):
-        L = SH[k, S_L]
-        D = SH[k, S_D]
-        if L == 0.0 or D == 0.0:
-            continue
-        ex, ey, ez = SH[k, S_E], SH[k, S_E + 1], SH[k, S_E + 2]
-        p0x, p0y, p0z = SH[k, S_P0], SH[k, S_P0 + 1], SH[k, S_P0 + 2]
-        cn = 0.5 * rho * D * SH[k, S_KAPPA] * L
-        ca = 0.5 * rho * math.pi * D * SH[k, S_SKIN] * L
-        q0 = int(SH[k, S_QOFF])
-        spmax = 0.0
-        for j in range(q0, q0 + int(SH[k, S_NPTS])):
-            s = QP[j, 0] * L
-            wgt = QP[j, 1]
-            px, py, pz = p0x + s * ex, p0y + s * ey, p0z + s * ez
-            # point velocity relative to the water: v_r + ω × p
-            gx = rx + wy * pz - wz * py
-            gy = ry + wz * px - wx * pz
-            gz = rz + wx * py - wy * px
-            fx, fy, fz, sp = strip_drag(gx, gy, gz, SH, k, TRE, TCD, cn * wgt, ca * wgt, nu)
-            n0 += py * fz - pz * fy
-            n1 += pz * fx - px * fz
-            n2 += px * fy - py * fx
-            f0 += fx
-            f1 += fy
-            f2 += fz
-            if sp > spmax:
-                spmax = sp
-        if nu > 0.0 and spmax * D / nu > REMAX[k]:
-            REMAX[k] = spmax * D / nu
-    return n0, n1, n2, f0, f1, f2
-
-
-@jit_inline
-def munk_couples_link(i, w, r, hyd):
-    """Σ_segments w_m × (L m'_A w_m), the segments' Munk couples on link i (3 scalars, link
-    coordinates); w, r as in drag_link, w_m the segment midpoint's relative velocity."""
-    LH, SH = hyd[0], hyd[1]
-    wx, wy, wz = w
-    rx, ry, rz = r
-    c0 = c1 = c2 = 0.0
-    for k in range(int(LH[i, L_S0]), int(LH[i, L_S1])):
-        px, py, pz = SH[k, S_MID], SH[k, S_MID + 1], SH[k, S_MID + 2]
-        gx = rx + wy * pz - wz * py
-        gy = ry + wz * px - wx * pz
-        gz = rz + wx * py - wy * px
-        hx = SH[k, S_LMA] * gx + SH[k, S_LMA + 1] * gy + SH[k, S_LMA + 2] * gz
-        hy = SH[k, S_LMA + 3] * gx + SH[k, S_LMA + 4] * gy + SH[k, S_LMA + 5] * gz
-        hz = SH[k, S_LMA + 6] * gx + SH[k, S_LMA + 7] * gy + SH[k, S_LMA + 8] * gz
-        c0 += gy * hz - gz * hy
-        c1 += gz * hx - gx * hz
-        c2 += gx * hy - gy * hx
-    return c0, c1, c2
-
-
-@jit_inline
+@kernel
 def _lin_cols(LH, i, off, x, y, z):
     """LH[i, off:off+36].reshape(6, 6) @ [0, 0, 0, x, y, z] as six scalars (a 6×6 inertia
     applied to a pure linear velocity or acceleration)."""
     o = off + 3
-    return (
-        LH[i, o] * x + LH[i, o + 1] * y + LH[i, o + 2] * z,
-        LH[i, o + 6] * x + LH[i, o + 7] * y + LH[i, o + 8] * z,
-        LH[i, o + 12] * x + LH[i, o + 13] * y + LH[i, o + 14] * z,
-        LH[i, o + 18] * x + LH[i, o + 19] * y + LH[i, o + 20] * z,
-        LH[i, o + 24] * x + LH[i, o + 25] * y + LH[i, o + 26] * z,
-        LH[i, o + 30] * x + LH[i, o + 31] * y + LH[i, o + 32] * z,
-    )
-
-
-@jit_inline
-def _ang_cols(LH, i, off, x, y, z):
-    """LH[i, off:off+36].reshape(6, 6) @ [x, y, z, 0, 0, 0] as six scalars."""
-    o = off
     return (
         LH[i, o] * x + LH[i, o + 1] * y + LH[i, o + 2] * z,
         LH[i, o + 6] * x + LH[i, o + 7] * y + LH[i, o + 8] * z,
@@ -214,80 +141,127 @@ FL_V, FL_G, FL_U, FL_UD, FL_F = 0, 6, 9, 12, 15
 FL_LEN = 21
 
 
-@jit_inline
-def hydro_link_wrench(i, FL, hyd):
-    """FL[i, FL_F:FL_F+6] = f_h of link i (module docstring) from its twist, gravity, current
-    and current rate in FL[i] (link coordinates). Scalars and 2-D indexing only.
+@kernel
+def fluid_wrenches(n, FL, hyd):
+    """FL[i, FL_F:FL_F+6] = f_h of every link i < n (module docstring) from its twist, gravity,
+    current and current rate in FL[i] (link coordinates); updates REMAX.
+
+    One call per state, every loop (links, segments, Gauss points) in this one function, and
+    scalars and 2-D indexing only: in Numba each call that passes arrays, and each inlined
+    helper that takes them, costs two reference-count operations per array (≈ 10 ns each),
+    more than a strip's arithmetic.
 
     With c = M_A [0; u] and h = M_A v, the velocity terms reduce to
     v ×* M_A v − v_r ×* M_A v_r = v ×* c + [0; u] ×* (h − c), [0; u] ×* [n; f] = [u × f; 0].
     """
-    LH, ENV = hyd[0], hyd[5]
-    w0, w1, w2 = FL[i, FL_V], FL[i, FL_V + 1], FL[i, FL_V + 2]
-    v0, v1, v2 = FL[i, FL_V + 3], FL[i, FL_V + 4], FL[i, FL_V + 5]
-    u0, u1, u2 = FL[i, FL_U], FL[i, FL_U + 1], FL[i, FL_U + 2]
-    d0, d1, d2 = FL[i, FL_UD], FL[i, FL_UD + 1], FL[i, FL_UD + 2]
-    o0 = o1 = o2 = o3 = o4 = o5 = 0.0
-    flow = u0 != 0.0 or u1 != 0.0 or u2 != 0.0
-    accel = d0 != 0.0 or d1 != 0.0 or d2 != 0.0
+    LH, SH, QP, TRE, TCD, ENV, REMAX = hyd[0], hyd[1], hyd[2], hyd[3], hyd[4], hyd[5], hyd[6]
+    rho = ENV[E_RHO]
+    nu = ENV[E_NU]
     am = ENV[E_AM] != 0.0
-    if am and (flow or accel):
-        # still water: every added-mass term is in the augmented inertia (nothing to add)
-        # M_A [0; u̇ + u × ω]
-        y0, y1, y2, y3, y4, y5 = _lin_cols(
-            LH, i, L_MA, d0 + u1 * w2 - u2 * w1, d1 + u2 * w0 - u0 * w2, d2 + u0 * w1 - u1 * w0
-        )
-        c0, c1, c2, c3, c4, c5 = _lin_cols(LH, i, L_MA, u0, u1, u2)
-        a0, a1, a2, a3, a4, a5 = _ang_cols(LH, i, L_MA, w0, w1, w2)
-        b0, b1, b2, b3, b4, b5 = _lin_cols(LH, i, L_MA, v0, v1, v2)
-        # h − c = M_A v_r (its force part)
-        e3, e4, e5 = a3 + b3 - c3, a4 + b4 - c4, a5 + b5 - c5
-        o0 += y0 + w1 * c2 - w2 * c1 + v1 * c5 - v2 * c4 + u1 * e5 - u2 * e4
-        o1 += y1 + w2 * c0 - w0 * c2 + v2 * c3 - v0 * c5 + u2 * e3 - u0 * e5
-        o2 += y2 + w0 * c1 - w1 * c0 + v0 * c4 - v1 * c3 + u0 * e4 - u1 * e3
-        o3 += y3 + w1 * c5 - w2 * c4
-        o4 += y4 + w2 * c3 - w0 * c5
-        o5 += y5 + w0 * c4 - w1 * c3
-    r = (v0 - u0, v1 - u1, v2 - u2)
-    if am and ENV[E_MUNK] == 0.0:
-        m0, m1, m2 = munk_couples_link(i, (w0, w1, w2), r, hyd)
-        o0 += m0
-        o1 += m1
-        o2 += m2
-    if accel:
-        y0, y1, y2, y3, y4, y5 = _lin_cols(LH, i, L_MFK, d0, d1, d2)
-        o0 += y0
-        o1 += y1
-        o2 += y2
-        o3 += y3
-        o4 += y4
-        o5 += y5
-    if ENV[E_BUOY] != 0.0:
-        rv = LH[i, L_RHOV]
-        bx, by, bz = -rv * FL[i, FL_G], -rv * FL[i, FL_G + 1], -rv * FL[i, FL_G + 2]
-        cx, cy, cz = LH[i, L_COB], LH[i, L_COB + 1], LH[i, L_COB + 2]
-        o0 += cy * bz - cz * by
-        o1 += cz * bx - cx * bz
-        o2 += cx * by - cy * bx
-        o3 += bx
-        o4 += by
-        o5 += bz
-    if ENV[E_DRAG] != 0.0:
-        n0, n1, n2, f0, f1, f2 = drag_link(i, (w0, w1, w2), r, hyd)
-        o0 += n0
-        o1 += n1
-        o2 += n2
-        o3 += f0
-        o4 += f1
-        o5 += f2
-    FL[i, FL_F], FL[i, FL_F + 1], FL[i, FL_F + 2] = o0, o1, o2
-    FL[i, FL_F + 3], FL[i, FL_F + 4], FL[i, FL_F + 5] = o3, o4, o5
-
-
-@jit
-def fluid_wrenches(n, FL, hyd):
-    """FL[i, FL_F:FL_F+6] = f_h of every link i < n, from FL's inputs (see FL_V…). One call per
-    state: a call that passes arrays costs two reference-count operations per array, so the
-    links are looped over here rather than called one by one."""
+    munk_off = am and ENV[E_MUNK] == 0.0
+    buoy = ENV[E_BUOY] != 0.0
+    drag = ENV[E_DRAG] != 0.0
     for i in range(n):
-        hydro_link_wrench(i, FL, hyd)
+        w0, w1, w2 = FL[i, FL_V], FL[i, FL_V + 1], FL[i, FL_V + 2]
+        v0, v1, v2 = FL[i, FL_V + 3], FL[i, FL_V + 4], FL[i, FL_V + 5]
+        u0, u1, u2 = FL[i, FL_U], FL[i, FL_U + 1], FL[i, FL_U + 2]
+        d0, d1, d2 = FL[i, FL_UD], FL[i, FL_UD + 1], FL[i, FL_UD + 2]
+        rx, ry, rz = v0 - u0, v1 - u1, v2 - u2
+        o0 = o1 = o2 = o3 = o4 = o5 = 0.0
+        flow = u0 != 0.0 or u1 != 0.0 or u2 != 0.0
+        accel = d0 != 0.0 or d1 != 0.0 or d2 != 0.0
+        if am and (flow or accel):
+            # still water: every added-mass term is in the augmented inertia (nothing to add)
+            # M_A [0; u̇ + u × ω]
+            y0, y1, y2, y3, y4, y5 = _lin_cols(
+                LH, i, L_MA, d0 + u1 * w2 - u2 * w1, d1 + u2 * w0 - u0 * w2, d2 + u0 * w1 - u1 * w0
+            )
+            c0, c1, c2, c3, c4, c5 = _lin_cols(LH, i, L_MA, u0, u1, u2)
+            # M_A v_r, force part: rows 3..5 of M_A applied to [ω; v − u]
+            o = L_MA + 18
+            e3 = LH[i, o] * w0 + LH[i, o + 1] * w1 + LH[i, o + 2] * w2
+            e4 = LH[i, o + 6] * w0 + LH[i, o + 7] * w1 + LH[i, o + 8] * w2
+            e5 = LH[i, o + 12] * w0 + LH[i, o + 13] * w1 + LH[i, o + 14] * w2
+            e3 += LH[i, o + 3] * rx + LH[i, o + 4] * ry + LH[i, o + 5] * rz
+            e4 += LH[i, o + 9] * rx + LH[i, o + 10] * ry + LH[i, o + 11] * rz
+            e5 += LH[i, o + 15] * rx + LH[i, o + 16] * ry + LH[i, o + 17] * rz
+            o0 += y0 + w1 * c2 - w2 * c1 + v1 * c5 - v2 * c4 + u1 * e5 - u2 * e4
+            o1 += y1 + w2 * c0 - w0 * c2 + v2 * c3 - v0 * c5 + u2 * e3 - u0 * e5
+            o2 += y2 + w0 * c1 - w1 * c0 + v0 * c4 - v1 * c3 + u0 * e4 - u1 * e3
+            o3 += y3 + w1 * c5 - w2 * c4
+            o4 += y4 + w2 * c3 - w0 * c5
+            o5 += y5 + w0 * c4 - w1 * c3
+        if accel:
+            # Froude-Krylov: M_FK [0; u̇]
+            y0, y1, y2, y3, y4, y5 = _lin_cols(LH, i, L_MFK, d0, d1, d2)
+            o0 += y0
+            o1 += y1
+            o2 += y2
+            o3 += y3
+            o4 += y4
+            o5 += y5
+        if buoy:
+            rv = LH[i, L_RHOV]
+            bx, by, bz = -rv * FL[i, FL_G], -rv * FL[i, FL_G + 1], -rv * FL[i, FL_G + 2]
+            cx, cy, cz = LH[i, L_COB], LH[i, L_COB + 1], LH[i, L_COB + 2]
+            o0 += cy * bz - cz * by
+            o1 += cz * bx - cx * bz
+            o2 += cx * by - cy * bx
+            o3 += bx
+            o4 += by
+            o5 += bz
+        for k in range(int(LH[i, L_S0]), int(LH[i, L_S1])):
+            if munk_off:
+                # take the segment's potential-flow couple w_m × (L m'_A w_m) back out
+                px, py, pz = SH[k, S_MID], SH[k, S_MID + 1], SH[k, S_MID + 2]
+                gx = rx + w1 * pz - w2 * py
+                gy = ry + w2 * px - w0 * pz
+                gz = rz + w0 * py - w1 * px
+                hx = SH[k, S_LMA] * gx + SH[k, S_LMA + 1] * gy + SH[k, S_LMA + 2] * gz
+                hy = SH[k, S_LMA + 3] * gx + SH[k, S_LMA + 4] * gy + SH[k, S_LMA + 5] * gz
+                hz = SH[k, S_LMA + 6] * gx + SH[k, S_LMA + 7] * gy + SH[k, S_LMA + 8] * gz
+                o0 += gy * hz - gz * hy
+                o1 += gz * hx - gx * hz
+                o2 += gx * hy - gy * hx
+            L = SH[k, S_L]
+            D = SH[k, S_D]
+            if not drag or L == 0.0 or D == 0.0:
+                continue
+            # strip theory: Gauss points along the segment
+            ex, ey, ez = SH[k, S_E], SH[k, S_E + 1], SH[k, S_E + 2]
+            p0x, p0y, p0z = SH[k, S_P0], SH[k, S_P0 + 1], SH[k, S_P0 + 2]
+            cn = 0.5 * rho * D * SH[k, S_KAPPA] * L
+            ca = 0.5 * rho * math.pi * D * SH[k, S_SKIN] * L
+            white = SH[k, S_KIND] == 0.0 and SH[k, S_G] > 0.0
+            g, cw1, cw2 = SH[k, S_G], SH[k, S_W1], SH[k, S_W2]
+            q0 = int(SH[k, S_QOFF])
+            spmax = 0.0
+            for j in range(q0, q0 + int(SH[k, S_NPTS])):
+                s = QP[j, 0] * L
+                wgt = QP[j, 1]
+                px, py, pz = p0x + s * ex, p0y + s * ey, p0z + s * ez
+                # point velocity relative to the water: v_r + ω × p
+                gx = rx + w1 * pz - w2 * py
+                gy = ry + w2 * px - w0 * pz
+                gz = rz + w0 * py - w1 * px
+                nx, ny, nz, ga, sp = strip_normal(gx, gy, gz, ex, ey, ez)
+                if white:
+                    cds = white_speed(sp, g, cw1, cw2)
+                else:
+                    cds = cd_speed(
+                        int(SH[k, S_KIND]), SH[k, S_CD], TRE, TCD, int(SH[k, S_T0]),
+                        int(SH[k, S_T1]), sp, D, nu,
+                    )  # fmt: skip
+                fx, fy, fz = strip_force(nx, ny, nz, ga, ex, ey, ez, cds, cn * wgt, ca * wgt)
+                o0 += py * fz - pz * fy
+                o1 += pz * fx - px * fz
+                o2 += px * fy - py * fx
+                o3 += fx
+                o4 += fy
+                o5 += fz
+                if sp > spmax:
+                    spmax = sp
+            if nu > 0.0 and spmax * D / nu > REMAX[k]:
+                REMAX[k] = spmax * D / nu
+        FL[i, FL_F], FL[i, FL_F + 1], FL[i, FL_F + 2] = o0, o1, o2
+        FL[i, FL_F + 3], FL[i, FL_F + 4], FL[i, FL_F + 5] = o3, o4, o5

@@ -25,13 +25,13 @@ import numpy as np
 
 from hydroarm.dynamics.aba import aba_core, aba_workspace
 from hydroarm.dynamics.rnea import RNEA_W, rnea_core
-from hydroarm.dynamics.spatial_nb import jit
+from hydroarm.dynamics.spatial_nb import jit, kernel
 
 QD_BLOWUP = 1.0e4  # rad/s: a state this fast has diverged
 EV_LIMIT, EV_SATURATION = 0, 1
 
 
-@jit
+@kernel
 def stop_torque(q, qd, lo, hi, k, d, out):
     """Joint-stop torques (n,) into ``out``; returns a bitmask-free count of joints in a stop."""
     inside = 0

@@ -357,22 +357,68 @@ def figures(r: Result) -> list[tuple[str, Callable[[], Any]]]:
     return out
 
 
-def plot_result(r: Result, directory: str | Path, svg: bool = False) -> list[Path]:
-    """Write the figures of ``r`` to ``directory`` (created if needed): joint_displacement,
-    joint_velocity, joint_acceleration, tracking_error, joint_torques, torque_by_effect (if
-    τ by effect is recorded) and energy (if energy is recorded), as PNG and with ``svg`` also
-    SVG, each atomically. Returns the written paths, figure by figure."""
-    out = Path(directory)
-    out.mkdir(parents=True, exist_ok=True)
-    formats: Sequence[str] = ("png", "svg") if svg else ("png",)
-    written: list[Path] = []
-    for stem, make in figures(r):
+def _render(jobs: list[tuple[str, Callable[[], Any]]], out: Path, formats: Sequence[str]) -> None:
+    """Draw and write (atomically) each (stem, maker) of ``jobs`` in every format."""
+    for stem, make in jobs:
         fig = make()
         try:
             for fmt in formats:
-                path = out / f"{stem}.{fmt}"
-                save_figure(fig, path, fmt)
-                written.append(path)
+                save_figure(fig, out / f"{stem}.{fmt}", fmt)
         finally:
             fig.clear()
-    return written
+
+
+def _render_in_child(jobs, out: Path, formats: Sequence[str]) -> None:
+    """Process target: render ``jobs``; the exit code tells the parent whether all went well."""
+    try:
+        _render(jobs, out, formats)
+    except BaseException:  # the parent renders whatever is missing itself
+        raise SystemExit(1) from None
+
+
+def plot_workers(n_figures: int) -> int:
+    """How many processes plot_result uses: one per available core, at most one per figure;
+    1 where processes cannot be forked (then everything is drawn in this process)."""
+    import multiprocessing
+    import os
+
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, min(cores or 1, n_figures))
+
+
+def plot_result(
+    r: Result, directory: str | Path, svg: bool = False, workers: int | None = None
+) -> list[Path]:
+    """Write the figures of ``r`` to ``directory`` (created if needed): joint_displacement,
+    joint_velocity, joint_acceleration, tracking_error, joint_torques, torque_by_effect (if
+    τ by effect is recorded) and energy (if energy is recorded), as PNG and with ``svg`` also
+    SVG, each atomically. Returns the written paths, figure by figure.
+
+    matplotlib draws in one thread, so the figures are shared out round-robin over ``workers``
+    processes (default plot_workers: one per core): this one and forked children. A child
+    that fails leaves its figures to this process, which then draws them itself."""
+    out = Path(directory)
+    out.mkdir(parents=True, exist_ok=True)
+    formats: Sequence[str] = ("png", "svg") if svg else ("png",)
+    jobs = figures(r)
+    k = plot_workers(len(jobs)) if workers is None else max(1, min(int(workers), len(jobs)))
+    children = []
+    if k > 1:
+        import multiprocessing
+
+        ctx = multiprocessing.get_context("fork")
+        for w in range(1, k):
+            p = ctx.Process(target=_render_in_child, args=(jobs[w::k], out, formats))
+            p.start()
+            children.append((p, jobs[w::k]))
+    try:
+        _render(jobs[0::k], out, formats)
+    finally:
+        for p, _ in children:
+            p.join()
+    for p, mine in children:
+        if p.exitcode != 0:
+            _render(mine, out, formats)
+    return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]
