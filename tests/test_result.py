@@ -10,6 +10,7 @@ import os
 import re
 import subprocess
 import sys
+import types
 from dataclasses import replace
 from pathlib import Path
 
@@ -599,3 +600,56 @@ def test_a_failing_plot_worker_leaves_its_figures_to_the_parent(tmp_path, monkey
     assert [p.stem for p in paths] == list(FIGURES)
     assert all(p.exists() for p in paths)
     assert _leftovers(tmp_path) == []
+
+
+def test_result_pickles_and_validates_again():
+    import pickle
+
+    r = make_result(T=30)
+    back = pickle.loads(pickle.dumps(r))
+    assert back == r and back is not r
+    assert isinstance(back.tau_effects, types.MappingProxyType)
+    assert not back.q.flags.writeable
+
+
+def test_plot_pool_draws_what_plot_result_draws(tmp_path):
+    from matplotlib.image import imread
+
+    from hydroarm.viz.plot_pool import PlotPool
+    from hydroarm.viz.sim_plots import plot_result
+
+    r = make_result(T=120)
+    with PlotPool.start(2) as pool:
+        pool.submit(r, tmp_path / "pool", svg=True)
+        got = pool.wait()
+    want = plot_result(r, tmp_path / "seq", svg=True, workers=1)
+    assert [p.name for p in got] == [p.name for p in want]
+    for a, b in zip(got, want, strict=True):
+        assert a.exists(), a.name
+        if a.suffix == ".png":
+            assert np.array_equal(imread(a), imread(b)), a.name
+    assert _leftovers(tmp_path / "pool") == []
+
+
+def test_plot_pool_with_a_dead_leader_draws_here(tmp_path):
+    from hydroarm.viz.plot_pool import PlotPool
+
+    pool = PlotPool.start(2)
+    pool._leader[0].kill()
+    pool._leader[0].join()
+    pool.submit(make_result(T=40), tmp_path)
+    paths = pool.wait()
+    assert [p.stem for p in paths] == list(FIGURES)
+    assert all(p.exists() for p in paths)
+    pool.close()
+
+
+def test_plot_pool_released_unused():
+    from hydroarm.viz.plot_pool import PlotPool
+
+    pool = PlotPool.start(2)
+    p = pool._leader[0]
+    pool.close()
+    assert not p.is_alive() and p.exitcode == 0
+    with pytest.raises(RuntimeError, match="before submit"):
+        pool.wait()

@@ -114,22 +114,28 @@ def simulate_command(
     """
     from hydroarm.sim.scenario import load_scenario
     from hydroarm.sim.simulate import SimulationError, simulate
+    from hydroarm.viz.plot_pool import PlotPool
 
     sc = load_scenario(scenario, overrides=list(overrides))
     out = out_dir if out_dir is not None else Path(sc.output.directory)
-    bar = _ProgressBar(f"simulating {sc.name}", enabled=not as_json)
-    try:
-        result = simulate(sc, progress=bar)
-    except SimulationError as exc:
-        bar.close()
-        if exc.result is not None:
-            exc.result.save(out)
-        raise
-    finally:
-        bar.close()
-    files = result.save(out)
-    if sc.output.plots and not no_plots:
-        files += result.plot(out, svg=svg or sc.output.svg)
+    plots = sc.output.plots and not no_plots
+    # figure workers forked now: their matplotlib imports overlap the simulation
+    with PlotPool.start() if plots else PlotPool() as pool:
+        bar = _ProgressBar(f"simulating {sc.name}", enabled=not as_json)
+        try:
+            result = simulate(sc, progress=bar)
+        except SimulationError as exc:
+            bar.close()
+            if exc.result is not None:
+                exc.result.save(out)
+            raise
+        finally:
+            bar.close()
+        if plots:
+            pool.submit(result, out, svg=svg or sc.output.svg)  # drawn while the data is written
+        files = result.save(out)
+        if plots:
+            files += pool.wait()
     if as_json:
         emit_json(
             {

@@ -121,6 +121,10 @@ def _finite_stats(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rms, mx, row
 
 
+def _result_from_kwargs(kw: dict) -> Result:
+    return Result(**kw)
+
+
 @dataclass(frozen=True, kw_only=True, eq=False, repr=False)
 class Result:
     """One simulation run; time along the first axis (T samples), n joints. Keyword-only.
@@ -171,6 +175,14 @@ class Result:
     link_names: tuple[str, ...] = ()
     meta: dict[str, Any] = field(default_factory=dict)
     complete: bool = True
+
+    def __reduce__(self):
+        """Pickle as the constructor's keyword arguments (the read-only mappings as dicts), so
+        that a Result can be handed to another process; unpickling validates it again."""
+        kw = {f.name: getattr(self, f.name) for f in fields(self)}
+        kw["tau_effects"] = dict(self.tau_effects)
+        kw["energy"] = dict(self.energy)
+        return (_result_from_kwargs, (kw,))
 
     # -- validation ------------------------------------------------------------------------
 

@@ -376,6 +376,12 @@ def _render_in_child(jobs, out: Path, formats: Sequence[str]) -> None:
         raise SystemExit(1) from None
 
 
+def figure_modules() -> None:
+    """Import what drawing a figure needs (matplotlib's Figure and Agg canvas), ahead of use."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
+    from matplotlib.figure import Figure  # noqa: F401
+
+
 def plot_workers(n_figures: int) -> int:
     """How many processes plot_result uses: one per available core, at most one per figure;
     1 where processes cannot be forked (then everything is drawn in this process)."""

@@ -1,0 +1,147 @@
+"""Figure workers forked ahead of time, for the command line's simulate-then-plot.
+
+matplotlib draws in one thread and costs ≈ 0.6 s to import, then ≈ 0.4 s per figure of a
+Result. ``PlotPool.start()`` forks one leader process before the simulation runs; it imports
+matplotlib on the core the simulation leaves free. ``submit(result, out)`` sends it the
+Result (pickled); the leader forks its k − 1 siblings (which inherit matplotlib and the
+Result), each draws its round-robin share of the figures (as plot_result does) while this
+process goes on (writing the data files), and ``wait()`` collects them. A share whose worker
+fails or dies is drawn here; where processes cannot be forked there is no leader and
+``wait`` is ``result.plot``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from hydroarm.sim.result import Result
+
+
+def _leader(conn) -> None:
+    """The leader process: import the plotting code, wait for (result, out, formats, k), fork
+    k − 1 siblings, draw share 0, report the shares that failed."""
+    failed: list[int] = []
+    try:
+        from hydroarm.viz import sim_plots
+
+        sim_plots.figure_modules()
+        msg = conn.recv()
+        if msg is None:
+            return
+        result, out, formats, k = msg
+        jobs = sim_plots.figures(result)
+        pids = {}
+        for index in range(1, k):
+            pid = os.fork()
+            if pid == 0:  # a sibling: draw share `index`, leave without cleanup handlers
+                code = 1
+                try:
+                    sim_plots._render(jobs[index::k], Path(out), formats)
+                    code = 0
+                finally:
+                    os._exit(code)
+            pids[pid] = index
+        try:
+            sim_plots._render(jobs[0::k], Path(out), formats)
+        except Exception:
+            failed.append(0)
+        for pid, index in pids.items():
+            _, status = os.waitpid(pid, 0)
+            if status != 0:
+                failed.append(index)
+    except BaseException:
+        failed = list(range(64))  # the parent draws every share itself
+    finally:
+        with contextlib.suppress(OSError, ValueError):
+            conn.send(sorted(failed))
+        conn.close()
+
+
+class PlotPool:
+    """Forked figure workers (see module docstring). Use as a context manager or call close."""
+
+    def __init__(self, leader=None, workers: int = 0):
+        self._leader = leader  # (process, connection) or None
+        self._k = workers
+        self._job = None  # (result, out, formats, sent)
+
+    @classmethod
+    def start(cls, workers: int | None = None) -> PlotPool:
+        """Fork the leader of ``workers`` processes (default: plot_workers for seven figures)."""
+        import multiprocessing
+
+        from hydroarm.viz.sim_plots import plot_workers
+
+        k = plot_workers(7) if workers is None else int(workers)
+        if k < 1 or "fork" not in multiprocessing.get_all_start_methods():
+            return cls()
+        ctx = multiprocessing.get_context("fork")
+        parent, child = ctx.Pipe()
+        p = ctx.Process(target=_leader, args=(child,), daemon=True)
+        p.start()
+        child.close()
+        return cls((p, parent), k)
+
+    def submit(self, result: Result, directory, svg: bool = False) -> None:
+        """Start drawing ``result``'s figures into ``directory`` (created if needed)."""
+        from hydroarm.sim.result import Result
+
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        formats = ("png", "svg") if svg else ("png",)
+        sent = False
+        if self._leader is not None and type(result) is Result:  # a prescribed run draws its own
+            try:
+                self._leader[1].send((result, str(out), formats, self._k))
+                sent = True
+            except Exception:
+                sent = False
+        self._job = (result, out, formats, sent)
+
+    def wait(self) -> list[Path]:
+        """Wait for the submitted figures; draw here whatever the workers did not. Returns the
+        paths, figure by figure, as Result.plot does."""
+        if self._job is None:
+            raise RuntimeError("PlotPool.wait before submit")
+        result, out, formats, sent = self._job
+        self._job = None
+        if not sent:
+            self.close()
+            return result.plot(out, svg="svg" in formats)
+        from hydroarm.viz import sim_plots
+
+        p, conn = self._leader
+        try:
+            failed = conn.recv()
+        except (EOFError, OSError):
+            failed = list(range(self._k))
+        p.join()
+        self._leader = None
+        jobs = sim_plots.figures(result)
+        for index in failed:
+            if index < self._k:
+                sim_plots._render(jobs[index :: self._k], out, formats)
+        return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]
+
+    def close(self) -> None:
+        """Release a leader that was not used (or is still drawing: it is stopped)."""
+        if self._leader is None:
+            return
+        p, conn = self._leader
+        with contextlib.suppress(OSError, ValueError):
+            conn.send(None)
+        conn.close()
+        p.join(timeout=5)
+        if p.is_alive():
+            p.terminate()
+        self._leader = None
+
+    def __enter__(self) -> PlotPool:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
