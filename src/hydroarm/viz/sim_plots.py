@@ -1,5 +1,5 @@
 """Figures of a simulation Result (hydroarm.sim.result), drawn like viz/plots.py: a Figure on
-the Agg canvas (no pyplot), constrained layout, grids, legends outside the axes, written
+the Agg canvas (no pyplot), fixed margins, grids, legends outside the axes, written
 atomically (PNG, and SVG on request).
 
 One subplot per joint with a shared time axis t [s]; revolute joints in degrees, prismatic
