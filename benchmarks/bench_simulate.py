@@ -6,7 +6,8 @@ hydro effect (added mass, buoyancy, strip-theory drag with White's C_d, friction
 compiled loop; MuJoCo with its ellipsoid fluid model on (density 1026 kg/m³, viscosity of
 seawater), the PD law computed in Python each step and gravity compensation by ``gravcomp``
 (DESIGN.md §7). Reported: seconds per run and the ratio hydroarm / MuJoCo (target ≤ 1.0), and
-`hydroarm simulate` end to end in a fresh process after the first compile (target < 5 s).
+`hydroarm simulate` end to end in a fresh process after the first compile, best and median of
+five (target < 5 s).
 """
 
 from __future__ import annotations
@@ -55,13 +56,18 @@ def hydroarm_loop(sc) -> float:
     return elapsed
 
 
-def end_to_end() -> float:
+def end_to_end(runs: int = 5) -> list[float]:
+    """Wall times (s) of ``runs`` fresh ``hydroarm simulate`` processes, after one that warms
+    the caches."""
+    times = []
     with tempfile.TemporaryDirectory() as d:
         cmd = [sys.executable, "-m", "hydroarm", "simulate", "--out", d]
         subprocess.run(cmd, check=True, capture_output=True)  # compile / warm the caches
-        t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, capture_output=True)
-        return time.perf_counter() - t0
+        for _ in range(runs):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, check=True, capture_output=True)
+            times.append(time.perf_counter() - t0)
+    return times
 
 
 def main() -> None:
@@ -78,10 +84,14 @@ def main() -> None:
         ("hydroarm", "s", "mujoco", "s", "÷"),
     )
     e2e = end_to_end()
+    best, median = min(e2e), float(np.median(e2e))
     report(
-        "hydroarm simulate, end to end (fresh process, caches warm)",
-        [("hydroarm simulate", e2e, "target", 5.0, e2e / 5.0)],
-        ("command", "s", "", "s", "÷"),
+        "hydroarm simulate, end to end (fresh process, caches warm; five runs)",
+        [
+            ("best", best, "target", 5.0, best / 5.0),
+            ("median", median, "target", 5.0, median / 5.0),
+        ],
+        ("hydroarm simulate", "s", "", "s", "÷"),
     )
 
 
