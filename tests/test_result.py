@@ -653,3 +653,28 @@ def test_plot_pool_released_unused():
     assert not p.is_alive() and p.exitcode == 0
     with pytest.raises(RuntimeError, match="before submit"):
         pool.wait()
+
+
+def test_forked_figure_workers_do_not_repeat_buffered_output(tmp_path):
+    # a child's exit flushes its copy of the parent's stdout buffer unless it was flushed
+    code = (
+        "import sys\n"
+        "sys.path.insert(0, sys.argv[1])\n"
+        "from test_result import make_result\n"
+        "from hydroarm.viz.plot_pool import PlotPool\n"
+        "print('before', end='')\n"
+        "r = make_result(T=30)\n"
+        "r.plot(sys.argv[2] + '/a')\n"
+        "print('|middle', end='')\n"
+        "with PlotPool.start(2) as pool:\n"
+        "    pool.submit(r, sys.argv[2] + '/b')\n"
+        "    pool.wait()\n"
+        "print('|after')\n"
+    )
+    tests_dir = str(Path(__file__).resolve().parent)
+    out = subprocess.run(
+        [sys.executable, "-c", code, tests_dir, str(tmp_path)],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    assert out.stdout == "before|middle|after\n"
+    assert len(list((tmp_path / "b").glob("*.png"))) == len(FIGURES)
