@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydroarm.dynamics.packing import B_T, COL_ARM, COL_COM, COL_I, COL_MASS, COL_S
-from hydroarm.dynamics.rnea import friction_torque, rotate_to_child
+from hydroarm.dynamics.rnea import friction_torque, record_fluid_inputs, rotate_to_child
 from hydroarm.dynamics.spatial_nb import (
     crf_mul_add,
     crm_mul,
@@ -31,44 +31,23 @@ from hydroarm.dynamics.spatial_nb import (
 )
 from hydroarm.hydro.field_nb import field_link_wrench
 from hydroarm.hydro.packing import E_FIELD, E_ON, VACUUM
-from hydroarm.hydro.wrench_nb import FL_F, FL_G, FL_LEN, FL_U, FL_UD, FL_V, fluid_wrenches
+from hydroarm.hydro.wrench_nb import FL_LEN, fluid_wrenches
 
 #: rows of the aba scratch W (…, 6)
 ABA_W = 24
 
 
 @kernel
-def aba_core(
-    rows,
-    q,
-    qd,
-    tau,
-    base,
-    fext,
-    use_fext,
-    friction,
-    hyd,
-    qdd,
-    Rs,
-    ps,
-    V,
-    C,
-    IA,
-    pA,
-    U,
-    W,
-    W6,
-    du,
-    FL,
-):
-    """q̈ (n,) for one state; ``hyd`` the packed fluid (see rnea); the other arrays are scratch
-    of shapes (n,3,3), (n,3), (n,6), (n,6), (n,6,6), (n,6), (n,6), W (ABA_W, 6),
+def aba_core(rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd, ws):
+    """q̈ (n,) for one state; ``hyd`` the packed fluid (see rnea); ``ws`` the scratch tuple of
+    aba_views: Rs (n,3,3), ps (n,3), V, C (n,6), IA (n,6,6), pA, U (n,6), W (ABA_W, 6),
     W6 (3, 6, 6), du (n, 2), FL (n, FL_LEN). Allocation-free."""
+    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = ws
     n = rows.shape[0]
     vp, gg, Iv, pa, ap, a = W[0], W[1], W[2], W[3], W[4], W[5]
     uu, fh = W[6], W[7]
     g, gi = gg[0:3], gg[3:6]
-    u, ui, ud, udi = uu[0:3], uu[3:6], W[8, 0:3], W[8, 3:6]
+    u, tmp, ud = uu[0:3], uu[3:6], W[8, 0:3]
     fluid = hyd[5][E_ON] != 0.0
     field = hyd[5][E_FIELD] != 0.0
     Rw, pw, dM, FW = W[9:12, 0:3], W[9:12, 3], W[12:18], W[18:24]
@@ -128,25 +107,13 @@ def aba_core(
             for k in range(6):
                 pA[i, k] += fh[k]
         elif fluid:
-            rotate_to_child(R, u, ui)
-            rotate_to_child(R, ud, udi)
-            for k in range(6):
-                FL[i, FL_V + k] = V[i, k]
-            for k in range(3):
-                FL[i, FL_G + k] = gi[k]
-                FL[i, FL_U + k] = ui[k]
-                FL[i, FL_UD + k] = udi[k]
-                u[k] = ui[k]
-                ud[k] = udi[k]
+            record_fluid_inputs(FL, i, R, V[i], gi, u, ud, tmp)
         for k in range(6):
             vp[k] = V[i, k]
         for k in range(3):
             g[k] = gi[k]
     if fluid and not field:
-        fluid_wrenches(n, FL, hyd)
-        for i in range(n):
-            for k in range(6):
-                pA[i, k] -= FL[i, FL_F + k]
+        fluid_wrenches(n, FL, hyd, pA)
     for i in range(n - 1, -1, -1):
         row = rows[i]
         for r in range(6):
@@ -234,70 +201,22 @@ def aba_workspace(n):
 @jit
 def aba(rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd):
     """q̈ (n,) for one state (the kernel entry point)."""
-    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = aba_workspace(rows.shape[0])
-    aba_core(
-        rows,
-        q,
-        qd,
-        tau,
-        base,
-        fext,
-        use_fext,
-        friction,
-        hyd,
-        qdd,
-        Rs,
-        ps,
-        V,
-        C,
-        IA,
-        pA,
-        U,
-        W,
-        W6,
-        du,
-        FL,
-    )
+    ws = aba_workspace(rows.shape[0])
+    aba_core(rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd, ws)
 
 
 @jit
 def aba_rigid(rows, q, qd, tau, base, fext, use_fext, friction, qdd):
     """q̈ (n,) for one state in vacuum: the rigid-body kernel entry point (no fluid arrays)."""
-    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = aba_workspace(rows.shape[0])
+    ws = aba_workspace(rows.shape[0])
     LH, SH, QP, TRE, TCD, ENV, FLOW = VACUUM
-    hyd = (LH, SH, QP, TRE, TCD, ENV, du[0, 0:1], FLOW)
-    aba_core(
-        rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd, Rs, ps, V, C, IA, pA, U, W,
-        W6, du, FL,
-    )  # fmt: skip
+    hyd = (LH, SH, QP, TRE, TCD, ENV, ws[9][0, 0:1], FLOW)  # REMAX: never written in vacuum
+    aba_core(rows, q, qd, tau, base, fext, use_fext, friction, hyd, qdd, ws)
 
 
 @jit
 def aba_batch(rows, Q, QD, TAU, BASE, FEXT, use_fext, friction, hyd, QDD):
     """q̈ (N, n) for a batch of states."""
-    N, n = Q.shape
-    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = aba_workspace(n)
-    for k in range(N):
-        aba_core(
-            rows,
-            Q[k],
-            QD[k],
-            TAU[k],
-            BASE[k],
-            FEXT[k],
-            use_fext,
-            friction,
-            hyd,
-            QDD[k],
-            Rs,
-            ps,
-            V,
-            C,
-            IA,
-            pA,
-            U,
-            W,
-            W6,
-            du,
-            FL,
-        )
+    ws = aba_workspace(Q.shape[1])
+    for k in range(Q.shape[0]):
+        aba_core(rows, Q[k], QD[k], TAU[k], BASE[k], FEXT[k], use_fext, friction, hyd, QDD[k], ws)

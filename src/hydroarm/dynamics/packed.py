@@ -85,13 +85,9 @@ def packed_workspace(MB: np.ndarray) -> np.ndarray:
 def aba_packed(MB, WS, q, qd, tau, base, qdd):
     """qdd (n,) = forward dynamics for one state, every effect MB packs (module docstring)."""
     rows, hyd, friction = unpack(MB)
-    n = rows.shape[0]
-    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = aba_views(WS, n)
+    ws = aba_views(WS, rows.shape[0])
     # fext (V here) is never read: use_fext is False
-    aba_core(
-        rows, q, qd, tau, base, V, False, friction, hyd, qdd, Rs, ps, V, C, IA, pA, U, W, W6,
-        du, FL,
-    )  # fmt: skip
+    aba_core(rows, q, qd, tau, base, ws[2], False, friction, hyd, qdd, ws)
 
 
 @jit

@@ -46,7 +46,7 @@ from hydroarm.dynamics.spatial_nb import (
 )
 from hydroarm.hydro.field_nb import field_link_wrench
 from hydroarm.hydro.packing import E_FIELD, E_ON, VACUUM
-from hydroarm.hydro.wrench_nb import FL_F, FL_G, FL_LEN, FL_U, FL_UD, FL_V, fluid_wrenches
+from hydroarm.hydro.wrench_nb import FL_G, FL_LEN, FL_U, FL_UD, FL_V, fluid_wrenches
 
 #: rows of the rnea workspace W (…, 6)
 RNEA_W = 25
@@ -74,6 +74,24 @@ def rotate_to_child(R, x, out):
 
 
 @kernel
+def record_fluid_inputs(FL, i, R, v, gi, u, ud, tmp):
+    """FL[i] = link i's inputs of wrench_nb.fluid_wrenches: its twist v (6,), gravity gi (3,),
+    the current u and its rate ud (3,); u and ud arrive in the parent's axes (R: child to
+    parent) and leave in link i's, for the next link (tmp (3,) scratch)."""
+    rotate_to_child(R, u, tmp)
+    for k in range(3):
+        u[k] = tmp[k]
+    rotate_to_child(R, ud, tmp)
+    for k in range(3):
+        ud[k] = tmp[k]
+        FL[i, FL_G + k] = gi[k]
+        FL[i, FL_U + k] = u[k]
+        FL[i, FL_UD + k] = ud[k]
+    for k in range(6):
+        FL[i, FL_V + k] = v[k]
+
+
+@kernel
 def friction_torque(row, qd):
     """Viscous + smooth Coulomb friction b q̇ + F_c tanh(q̇/ε) of one joint (N·m or N)."""
     return row[COL_VISC] * qd + row[COL_COUL] * np.tanh(qd / row[COL_EPS])
@@ -88,7 +106,7 @@ def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs,
     v, a, vp, ap, tmp, Iv, gg = W[0], W[1], W[2], W[3], W[4], W[5], W[6]
     uu, fh = W[7], W[8]
     g, gi = gg[0:3], gg[3:6]
-    u, ui, ud, udi = uu[0:3], uu[3:6], W[9, 0:3], W[9, 3:6]
+    u, ui, ud = uu[0:3], uu[3:6], W[9, 0:3]
     fluid = hyd[5][E_ON] != 0.0
     field = hyd[5][E_FIELD] != 0.0
     Rw, pw, dM, FW = W[10:13, 0:3], W[10:13, 3], W[13:19], W[19:25]
@@ -142,26 +160,14 @@ def rnea_core(rows, q, qd, qdd, base, fext, use_fext, friction, hyd, tau, F, Rs,
             for k in range(6):
                 f[k] -= fh[k]
         elif fluid:
-            rotate_to_child(R, u, ui)
-            rotate_to_child(R, ud, udi)
-            for k in range(6):
-                FL[i, FL_V + k] = v[k]
-            for k in range(3):
-                FL[i, FL_G + k] = gi[k]
-                FL[i, FL_U + k] = ui[k]
-                FL[i, FL_UD + k] = udi[k]
-                u[k] = ui[k]
-                ud[k] = udi[k]
+            record_fluid_inputs(FL, i, R, v, gi, u, ud, ui)
         for k in range(6):
             vp[k] = v[k]
             ap[k] = a[k]
         for k in range(3):
             g[k] = gi[k]
     if fluid and not field:
-        fluid_wrenches(n, FL, hyd)
-        for i in range(n):
-            for k in range(6):
-                F[i, k] -= FL[i, FL_F + k]
+        fluid_wrenches(n, FL, hyd, F)
     for i in range(n - 1, -1, -1):
         row = rows[i]
         f = F[i]

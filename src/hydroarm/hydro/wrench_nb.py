@@ -82,32 +82,14 @@ def white_speed(s, g, w1, w2):
 
 
 @kernel
-def strip_normal(gx, gy, gz, ex, ey, ez):
-    """(nx, ny, nz, w_a, |w_n|): the parts of a strip's relative velocity w = (gx, gy, gz)
-    normal to and along its unit axis e."""
-    ga = gx * ex + gy * ey + gz * ez
-    nx, ny, nz = gx - ga * ex, gy - ga * ey, gz - ga * ez
-    return nx, ny, nz, ga, math.sqrt(nx * nx + ny * ny + nz * nz)
-
-
-@kernel
-def strip_force(nx, ny, nz, ga, ex, ey, ez, cds, cn, ca):
-    """(fx, fy, fz): a strip's drag −cn C_d|w_n| w_n − ca |w_a| w_a e from strip_normal's parts,
-    cds = C_d(Re)|w_n|, cn = ½ ρ κ D ds and ca = ½ ρ π D C_f ds."""
-    c = -cn * cds
-    fa = -ca * abs(ga) * ga
-    return c * nx + fa * ex, c * ny + fa * ey, c * nz + fa * ez
-
-
-@kernel
 def strip_drag(gx, gy, gz, SH, k, TRE, TCD, cn, ca, nu):
     """(fx, fy, fz, |w_n|): the drag force of one strip of segment k (row k of SH,
     hydro/packing.py), link coordinates, for its velocity relative to the water w = (gx, gy,
-    gz); strip_force's cn, ca. The field-mode kernel's entry; the uniform one (fluid_wrenches)
-    spells the same three steps out in its loop, where a call passing arrays would cost more
-    than the strip."""
+    gz): −cn C_d(Re)|w_n| w_n − ca |w_a| w_a e, cn = ½ ρ κ D ds and ca = ½ ρ π D C_f ds."""
     ex, ey, ez = SH[k, S_E], SH[k, S_E + 1], SH[k, S_E + 2]
-    nx, ny, nz, ga, sp = strip_normal(gx, gy, gz, ex, ey, ez)
+    ga = gx * ex + gy * ey + gz * ez
+    nx, ny, nz = gx - ga * ex, gy - ga * ey, gz - ga * ez
+    sp = math.sqrt(nx * nx + ny * ny + nz * nz)
     if SH[k, S_KIND] == 0.0 and SH[k, S_G] > 0.0:
         cds = white_speed(sp, SH[k, S_G], SH[k, S_W1], SH[k, S_W2])
     else:
@@ -115,8 +97,9 @@ def strip_drag(gx, gy, gz, SH, k, TRE, TCD, cn, ca, nu):
             int(SH[k, S_KIND]), SH[k, S_CD], TRE, TCD, int(SH[k, S_T0]), int(SH[k, S_T1]), sp,
             SH[k, S_D], nu,
         )  # fmt: skip
-    fx, fy, fz = strip_force(nx, ny, nz, ga, ex, ey, ez, cds, cn, ca)
-    return fx, fy, fz, sp
+    c = -cn * cds
+    fa = -ca * abs(ga) * ga
+    return c * nx + fa * ex, c * ny + fa * ey, c * nz + fa * ez, sp
 
 
 @kernel
@@ -135,21 +118,16 @@ def _lin_cols(LH, i, off, x, y, z):
 
 
 #: columns of the per-link fluid scratch FL (n, FL_LEN) that the recursions fill in their forward
-#: pass and fluid_wrenches completes: link twist v (6) | gravity (3) | current u (3) | its rate
-#: u̇ (3), all in link coordinates | the wrench f_h (6, written)
-FL_V, FL_G, FL_U, FL_UD, FL_F = 0, 6, 9, 12, 15
-FL_LEN = 21
+#: pass (rnea.record_fluid_inputs) for fluid_wrenches: link twist v (6) | gravity (3) | current u
+#: (3) | its rate u̇ (3), all in link coordinates
+FL_V, FL_G, FL_U, FL_UD = 0, 6, 9, 12
+FL_LEN = 15
 
 
 @kernel
-def fluid_wrenches(n, FL, hyd):
-    """FL[i, FL_F:FL_F+6] = f_h of every link i < n (module docstring) from its twist, gravity,
-    current and current rate in FL[i] (link coordinates); updates REMAX.
-
-    One call per state, every loop (links, segments, Gauss points) in this one function, and
-    scalars and 2-D indexing only: in Numba each call that passes arrays, and each inlined
-    helper that takes them, costs two reference-count operations per array (≈ 10 ns each),
-    more than a strip's arithmetic.
+def fluid_wrenches(n, FL, hyd, out):
+    """out[i] (n, 6) −= f_h of every link i < n (module docstring), from its twist, gravity,
+    current and current rate in FL[i] (link coordinates); updates REMAX. One call per state.
 
     With c = M_A [0; u] and h = M_A v, the velocity terms reduce to
     v ×* M_A v − v_r ×* M_A v_r = v ×* c + [0; u] ×* (h − c), [0; u] ×* [n; f] = [u × f; 0].
@@ -232,8 +210,6 @@ def fluid_wrenches(n, FL, hyd):
             p0x, p0y, p0z = SH[k, S_P0], SH[k, S_P0 + 1], SH[k, S_P0 + 2]
             cn = 0.5 * rho * D * SH[k, S_KAPPA] * L
             ca = 0.5 * rho * math.pi * D * SH[k, S_SKIN] * L
-            white = SH[k, S_KIND] == 0.0 and SH[k, S_G] > 0.0
-            g, cw1, cw2 = SH[k, S_G], SH[k, S_W1], SH[k, S_W2]
             q0 = int(SH[k, S_QOFF])
             spmax = 0.0
             for j in range(q0, q0 + int(SH[k, S_NPTS])):
@@ -244,15 +220,7 @@ def fluid_wrenches(n, FL, hyd):
                 gx = rx + w1 * pz - w2 * py
                 gy = ry + w2 * px - w0 * pz
                 gz = rz + w0 * py - w1 * px
-                nx, ny, nz, ga, sp = strip_normal(gx, gy, gz, ex, ey, ez)
-                if white:
-                    cds = white_speed(sp, g, cw1, cw2)
-                else:
-                    cds = cd_speed(
-                        int(SH[k, S_KIND]), SH[k, S_CD], TRE, TCD, int(SH[k, S_T0]),
-                        int(SH[k, S_T1]), sp, D, nu,
-                    )  # fmt: skip
-                fx, fy, fz = strip_force(nx, ny, nz, ga, ex, ey, ez, cds, cn * wgt, ca * wgt)
+                fx, fy, fz, sp = strip_drag(gx, gy, gz, SH, k, TRE, TCD, cn * wgt, ca * wgt, nu)
                 o0 += py * fz - pz * fy
                 o1 += pz * fx - px * fz
                 o2 += px * fy - py * fx
@@ -263,5 +231,9 @@ def fluid_wrenches(n, FL, hyd):
                     spmax = sp
             if nu > 0.0 and spmax * D / nu > REMAX[k]:
                 REMAX[k] = spmax * D / nu
-        FL[i, FL_F], FL[i, FL_F + 1], FL[i, FL_F + 2] = o0, o1, o2
-        FL[i, FL_F + 3], FL[i, FL_F + 4], FL[i, FL_F + 5] = o3, o4, o5
+        out[i, 0] -= o0
+        out[i, 1] -= o1
+        out[i, 2] -= o2
+        out[i, 3] -= o3
+        out[i, 4] -= o4
+        out[i, 5] -= o5

@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from hydroarm.dynamics.aba import aba_core, aba_workspace
-from hydroarm.dynamics.rnea import RNEA_W, rnea_core
+from hydroarm.dynamics.rnea import rnea_core, rnea_views, rnea_workspace_size
 from hydroarm.dynamics.spatial_nb import jit, kernel
 
 QD_BLOWUP = 1.0e4  # rad/s: a state this fast has diverged
@@ -96,11 +96,8 @@ def run_chunk(
     next step, n_events)."""
     n = rows.shape[0]
     friction = True
-    Rs, ps, V, C, IA, pA, U, W, W6, du, FL = aba_workspace(n)
-    F = np.empty((n, 6))
-    Rr = np.empty((n, 3, 3))
-    pr = np.empty((n, 3))
-    WR = np.empty((RNEA_W, 6))
+    ws = aba_workspace(n)
+    F, Rr, pr, WR, FL = rnea_views(np.empty(rnea_workspace_size(n)), n)
     fext = np.zeros((n, 6))
     qm = np.empty(n)
     qdm = np.empty(n)
@@ -237,10 +234,7 @@ def run_chunk(
                     tq[i] = 0.0
             for i in range(n):
                 tq[i] += tau_hold[i]
-            aba_core(
-                rows, qs, qds, tq, BASE[bb], fext, False, friction, hyd, acc, Rs, ps, V, C, IA,
-                pA, U, W, W6, du, FL,
-            )  # fmt: skip
+            aba_core(rows, qs, qds, tq, BASE[bb], fext, False, friction, hyd, acc, ws)
             kk = k1s if stage == 0 else (k2s if stage == 1 else (k3s if stage == 2 else k4s))
             for i in range(n):
                 kk[i] = qds[i]

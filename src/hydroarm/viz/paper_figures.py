@@ -18,7 +18,6 @@ matplotlib is imported inside the functions: importing this module stays light.
 from __future__ import annotations
 
 import io
-import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -283,25 +282,11 @@ def _finite(y: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(y), y, np.nan)
 
 
-def _legend(fig, handles: list, width: int = 90) -> None:
-    """One legend below the axes, then the fixed layout (sim_plots._layout)."""
-    from hydroarm.viz.sim_plots import _layout
+def _legend(fig, handles: list) -> None:
+    """One legend below the axes (two columns when long), then the fixed layout."""
+    from hydroarm.viz.sim_plots import legend_below
 
-    if not handles:
-        _layout(fig)
-        return
-    chars = sum(len(h.get_label()) + 6 for h in handles)
-    ncols = len(handles) if chars <= width else 2
-    rows = math.ceil(len(handles) / ncols)
-    fig.legend(
-        handles=handles,
-        loc="lower center",
-        bbox_to_anchor=(0.5, 0.0),
-        ncols=ncols,
-        fontsize="small",
-        frameon=False,
-    )
-    _layout(fig, bottom_in=0.12 + 0.22 * rows)
+    legend_below(fig, handles, wrap_cols=2)
 
 
 def _axes(rows: int, height: float | None = None):

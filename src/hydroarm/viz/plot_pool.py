@@ -4,16 +4,15 @@ matplotlib draws in one thread and costs ≈ 0.6 s to import, then ≈ 0.4 s per
 Result. ``PlotPool.start()`` forks one leader process before the simulation runs; it imports
 matplotlib on the core the simulation leaves free. ``submit(result, out)`` sends it the
 Result (pickled); the leader forks its k − 1 siblings (which inherit matplotlib and the
-Result), each draws its round-robin share of the figures (as plot_result does) while this
-process goes on (writing the data files), and ``wait()`` collects them. A share whose worker
-fails or dies is drawn here; where processes cannot be forked there is no leader and
-``wait`` is ``result.plot``.
+Result) and each draws its round-robin share of the figures (sim_plots.draw_shared, as
+plot_result does) while this process goes on (writing the data files); ``wait()`` collects
+them. A share whose worker fails or dies is drawn here; where processes cannot be forked
+there is no leader and ``wait`` is ``result.plot``.
 """
 
 from __future__ import annotations
 
 import contextlib
-import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -22,9 +21,10 @@ if TYPE_CHECKING:
 
 
 def _leader(conn) -> None:
-    """The leader process: import the plotting code, wait for (result, out, formats, k), fork
-    k − 1 siblings, draw share 0, report the shares that failed."""
-    failed: list[int] = []
+    """The leader process: import the plotting code, wait for (result, out, formats, k), draw
+    the figures with k − 1 forked siblings (sim_plots.draw_shared), report the indices of the
+    shares that failed (None: it cannot tell, all of them)."""
+    failed: list[int] | None = None
     try:
         from hydroarm.viz import sim_plots
 
@@ -33,31 +33,12 @@ def _leader(conn) -> None:
         if msg is None:
             return
         result, out, formats, k = msg
-        jobs = sim_plots.figures(result)
-        pids = {}
-        for index in range(1, k):
-            pid = os.fork()
-            if pid == 0:  # a sibling: draw share `index`, leave without cleanup handlers
-                code = 1
-                try:
-                    sim_plots._render(jobs[index::k], Path(out), formats)
-                    code = 0
-                finally:
-                    os._exit(code)
-            pids[pid] = index
-        try:
-            sim_plots._render(jobs[0::k], Path(out), formats)
-        except Exception:
-            failed.append(0)
-        for pid, index in pids.items():
-            _, status = os.waitpid(pid, 0)
-            if status != 0:
-                failed.append(index)
+        failed = sim_plots.draw_shared(sim_plots.figures(result), Path(out), formats, k)
     except BaseException:
-        failed = list(range(64))  # the parent draws every share itself
+        failed = None
     finally:
         with contextlib.suppress(OSError, ValueError):
-            conn.send(sorted(failed))
+            conn.send(failed)
         conn.close()
 
 
@@ -118,13 +99,12 @@ class PlotPool:
         try:
             failed = conn.recv()
         except (EOFError, OSError):
-            failed = list(range(self._k))
+            failed = None
         p.join()
         self._leader = None
         jobs = sim_plots.figures(result)
-        for index in failed:
-            if index < self._k:
-                sim_plots._render(jobs[index :: self._k], out, formats)
+        for index in range(self._k) if failed is None else failed:
+            sim_plots._render(jobs[index :: self._k], out, formats)
         return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]
 
     def close(self) -> None:

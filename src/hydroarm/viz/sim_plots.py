@@ -155,21 +155,27 @@ def _finish(fig, axes: list, r: Result, title: str, handles: list, events: set[s
         if kind in events:
             ls = "none" if marker else "-."
             handles.append(Line2D([], [], color=color, marker=marker, ls=ls, label=text))
-    if handles:
-        width = sum(len(h.get_label()) + 6 for h in handles)
-        ncols = len(handles) if width <= 90 else 3
-        rows = math.ceil(len(handles) / ncols)
-        fig.legend(
-            handles=handles,
-            loc="lower center",
-            bbox_to_anchor=(0.5, 0.0),
-            ncols=ncols,
-            fontsize="small",
-            frameon=False,
-        )
-        _layout(fig, bottom_in=0.12 + 0.22 * rows)
-    else:
+    legend_below(fig, handles, wrap_cols=3)
+
+
+def legend_below(fig, handles: list, wrap_cols: int, width: int = 90) -> None:
+    """One legend centred below the axes, on one row if its labels fit in about ``width``
+    characters, else in ``wrap_cols`` columns; then the fixed layout with room for it."""
+    if not handles:
         _layout(fig)
+        return
+    chars = sum(len(h.get_label()) + 6 for h in handles)
+    ncols = len(handles) if chars <= width else wrap_cols
+    rows = math.ceil(len(handles) / ncols)
+    fig.legend(
+        handles=handles,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.0),
+        ncols=ncols,
+        fontsize="small",
+        frameon=False,
+    )
+    _layout(fig, bottom_in=0.12 + 0.22 * rows)
 
 
 def _info(ax, text: str) -> None:
@@ -369,11 +375,33 @@ def _render(jobs: list[tuple[str, Callable[[], Any]]], out: Path, formats: Seque
 
 
 def _render_in_child(jobs, out: Path, formats: Sequence[str]) -> None:
-    """Process target: render ``jobs``; the exit code tells the parent whether all went well."""
+    """What a forked child of draw_shared runs (its exit code reports success)."""
+    _render(jobs, out, formats)
+
+
+def draw_shared(jobs, out: Path, formats: Sequence[str], k: int) -> list[int]:
+    """Deal ``jobs`` round-robin over ``k`` processes: this one draws share 0, k − 1 forked
+    children the others. Returns the indices of the shares whose child failed (this process's
+    own failure raises). The children leave by os._exit: no cleanup handlers, no second flush
+    of buffered output."""
+    import os
+
+    pids = {}
+    for w in range(1, k):
+        pid = os.fork()
+        if pid == 0:
+            code = 1
+            try:
+                _render_in_child(jobs[w::k], out, formats)
+                code = 0
+            finally:
+                os._exit(code)
+        pids[pid] = w
     try:
-        _render(jobs, out, formats)
-    except BaseException:  # the parent renders whatever is missing itself
-        raise SystemExit(1) from None
+        _render(jobs[0::k], out, formats)
+    finally:
+        status = {w: os.waitpid(pid, 0)[1] for pid, w in pids.items()}
+    return [w for w, st in status.items() if st != 0]
 
 
 def figure_modules() -> None:
@@ -385,10 +413,9 @@ def figure_modules() -> None:
 def plot_workers(n_figures: int) -> int:
     """How many processes plot_result uses: one per available core, at most one per figure;
     1 where processes cannot be forked (then everything is drawn in this process)."""
-    import multiprocessing
     import os
 
-    if "fork" not in multiprocessing.get_all_start_methods():
+    if not hasattr(os, "fork"):
         return 1
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     return max(1, min(cores or 1, n_figures))
@@ -410,21 +437,6 @@ def plot_result(
     formats: Sequence[str] = ("png", "svg") if svg else ("png",)
     jobs = figures(r)
     k = plot_workers(len(jobs)) if workers is None else max(1, min(int(workers), len(jobs)))
-    children = []
-    if k > 1:
-        import multiprocessing
-
-        ctx = multiprocessing.get_context("fork")
-        for w in range(1, k):
-            p = ctx.Process(target=_render_in_child, args=(jobs[w::k], out, formats))
-            p.start()
-            children.append((p, jobs[w::k]))
-    try:
-        _render(jobs[0::k], out, formats)
-    finally:
-        for p, _ in children:
-            p.join()
-    for p, mine in children:
-        if p.exitcode != 0:
-            _render(mine, out, formats)
+    for w in draw_shared(jobs, out, formats, k):
+        _render(jobs[w::k], out, formats)
     return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]
