@@ -383,3 +383,10 @@ def test_python_m_errors_without_traceback(tmp_path):
     assert p.stderr.startswith("hydroarm: error: Missing argument 'MODEL'")
     p = _python_m("--version")
     assert p.returncode == 0 and p.stdout.strip() == f"hydroarm {hydroarm.__version__}"
+
+
+def test_number_helpers_do_not_import_rich():
+    # the simulate summary formats numbers with cli.tables; rich is imported where a table is
+    code = "import sys, hydroarm.cli.tables; print('rich' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

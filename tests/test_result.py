@@ -592,14 +592,69 @@ def test_figures_drawn_in_parallel_are_the_same_files(tmp_path):
 def test_a_failing_plot_worker_leaves_its_figures_to_the_parent(tmp_path, monkeypatch):
     import hydroarm.viz.sim_plots as sp
 
-    def die(jobs, out, formats):
+    def die(jobs, out, formats, state, lock):
         os._exit(3)  # a worker killed before it drew anything
 
-    monkeypatch.setattr(sp, "_render_in_child", die)
+    monkeypatch.setattr(sp, "_draw_in_child", die)
     paths = sp.plot_result(make_result(T=50), tmp_path, workers=2)
     assert [p.stem for p in paths] == list(FIGURES)
     assert all(p.exists() for p in paths)
     assert _leftovers(tmp_path) == []
+
+
+def test_a_figure_whose_worker_died_while_drawing_it_is_drawn_again(tmp_path, monkeypatch):
+    from matplotlib.image import imread
+
+    import hydroarm.viz.sim_plots as sp
+
+    def die_while_drawing(jobs, out, formats, state, lock):
+        with lock:  # claims the next figure, as _draw_claimed does, and dies before writing it
+            i = next(k for k in range(len(jobs)) if state[k] == 0)
+            state[i] = 1
+        os._exit(3)
+
+    r = make_result(T=60)
+    monkeypatch.setattr(sp, "_draw_in_child", die_while_drawing)
+    jobs = sp.figures(r)
+    (tmp_path / "shared").mkdir()
+    undone = sp.draw_shared(jobs, tmp_path / "shared", ("png",), 3)
+    assert len(undone) in (1, 2)  # each of the two children took one figure (or found none)
+    assert all(not (tmp_path / "shared" / f"{jobs[i][0]}.png").exists() for i in undone)
+    written = {p.stem for p in (tmp_path / "shared").glob("*.png")}
+    assert written == {stem for stem, _ in jobs} - {jobs[i][0] for i in undone}
+    monkeypatch.undo()
+    paths = sp.plot_result(r, tmp_path / "again", workers=3)
+    want = sp.plot_result(r, tmp_path / "seq", workers=1)
+    for a, b in zip(paths, want, strict=True):
+        assert np.array_equal(imread(a), imread(b)), a.name
+
+
+def test_prepared_blank_figures_draw_the_pixels_of_new_ones(tmp_path):
+    from matplotlib.image import imread
+
+    from hydroarm.viz import sim_plots as sp
+
+    r = make_result(T=80)
+    blanks = sp.Blanks()
+    for rows, width in sp.blank_shapes(r.n):
+        blanks.prepare(rows, width)
+    assert len(blanks) == len(FIGURES)
+    (tmp_path / "blanks").mkdir()
+    sp._render(sp.figures(r, blanks), tmp_path / "blanks", ("png",))
+    assert len(blanks) == 0  # blank_shapes names exactly the figures that figures() makes
+    assert blanks(2, 3.0)[0].get_size_inches()[0] == 3.0  # none left: a new one
+    want = sp.plot_result(r, tmp_path / "new", workers=1)
+    for b in want:
+        assert np.array_equal(imread(tmp_path / "blanks" / b.name), imread(b)), b.name
+
+
+def test_plot_pool_prepares_each_shape_once_before_any_twice():
+    from hydroarm.viz.plot_pool import preparation_order
+
+    a, b, c = (3, 8.0), (3, 10.2), (2, 9.5)
+    assert preparation_order([a, a, a, b, c]) == [a, b, c, a, a]
+    assert preparation_order([a, b, a, b, a]) == [a, b, a, b, a]
+    assert preparation_order([]) == []
 
 
 def test_result_pickles_and_validates_again():
@@ -619,7 +674,7 @@ def test_plot_pool_draws_what_plot_result_draws(tmp_path):
     from hydroarm.viz.sim_plots import plot_result
 
     r = make_result(T=120)
-    with PlotPool.start(2) as pool:
+    with PlotPool.start(2, joints=r.n) as pool:  # with empty figures prepared ahead
         pool.submit(r, tmp_path / "pool", svg=True)
         got = pool.wait()
     want = plot_result(r, tmp_path / "seq", svg=True, workers=1)

@@ -119,8 +119,8 @@ def simulate_command(
     sc = load_scenario(scenario, overrides=list(overrides))
     out = out_dir if out_dir is not None else Path(sc.output.directory)
     plots = sc.output.plots and not no_plots
-    # figure workers forked now: their matplotlib imports overlap the simulation
-    with PlotPool.start() if plots else PlotPool() as pool:
+    # figure workers forked now: their matplotlib imports and empty figures overlap the run
+    with PlotPool.start(joints=sc.model.dof) if plots else PlotPool() as pool:
         bar = _ProgressBar(f"simulating {sc.name}", enabled=not as_json)
         try:
             result = simulate(sc, progress=bar)

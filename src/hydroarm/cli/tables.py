@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import math
 import os
+from typing import TYPE_CHECKING
 
-from rich.console import Console
-from rich.table import Table
+if TYPE_CHECKING:  # rich is imported where a table is drawn: the number helpers stay light
+    from rich.console import Console
+    from rich.table import Table
 
 #: Width used when stdout is not a terminal (pipes, files, tests) and COLUMNS is unset, so
 #: the wide tables are not squeezed to 80 columns.
@@ -20,6 +22,8 @@ PIPE_WIDTH = 160
 
 def make_console() -> Console:
     """A console on the current stdout; wide when stdout is not a terminal."""
+    from rich.console import Console
+
     # markup off: "[m]" in headers and brackets in names are text, not rich markup
     console = Console(highlight=False, soft_wrap=False, markup=False, emoji=False)
     if not console.is_terminal and not os.environ.get("COLUMNS"):
@@ -56,6 +60,8 @@ def vec_deg(v) -> str:
 
 def _table(title: str, *columns: str, text_columns: int = 1) -> Table:
     """A table whose first ``text_columns`` columns are left-aligned text, the rest numbers."""
+    from rich.table import Table
+
     t = Table(title=title, title_justify="left", title_style="bold")
     for k, c in enumerate(columns):
         t.add_column(c, justify="left" if k < text_columns else "right", no_wrap=k == 0)
@@ -79,6 +85,8 @@ def drag_text(d: dict) -> str:
 
 
 def header_table(s: dict) -> Table:
+    from rich.table import Table
+
     t = Table.grid(padding=(0, 2))
     t.add_column(style="bold")
     t.add_column()
@@ -242,6 +250,8 @@ def payload_table(s: dict) -> Table | None:
     p = s["payload"]
     if p is None:
         return None
+    from rich.table import Table
+
     t = Table.grid(padding=(0, 2))
     t.add_column(style="bold")
     t.add_column()

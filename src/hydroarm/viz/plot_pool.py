@@ -1,13 +1,14 @@
 """Figure workers forked ahead of time, for the command line's simulate-then-plot.
 
 matplotlib draws in one thread and costs ≈ 0.6 s to import, then ≈ 0.4 s per figure of a
-Result. ``PlotPool.start()`` forks one leader process before the simulation runs; it imports
-matplotlib on the core the simulation leaves free. ``submit(result, out)`` sends it the
-Result (pickled); the leader forks its k − 1 siblings (which inherit matplotlib and the
-Result) and each draws its round-robin share of the figures (sim_plots.draw_shared, as
-plot_result does) while this process goes on (writing the data files); ``wait()`` collects
-them. A share whose worker fails or dies is drawn here; where processes cannot be forked
-there is no leader and ``wait`` is ``result.plot``.
+Result. ``PlotPool.start(joints=n)`` forks one leader process before the simulation runs; on
+the core the simulation leaves free it imports matplotlib and prepares empty figures of the
+shapes a run of n joints needs (sim_plots.Blanks). ``submit(result, out)`` sends it the Result
+(pickled); the leader forks its k − 1 siblings (which inherit matplotlib, the prepared figures
+and the Result) and they draw the figures, each taking the next one not yet taken
+(sim_plots.draw_shared, as plot_result does), while this process goes on (writing the data
+files); ``wait()`` collects them. A figure that a failing or dead worker left undone is drawn
+here; where processes cannot be forked there is no leader and ``wait`` is ``result.plot``.
 """
 
 from __future__ import annotations
@@ -20,20 +21,42 @@ if TYPE_CHECKING:
     from hydroarm.sim.result import Result
 
 
-def _leader(conn) -> None:
-    """The leader process: import the plotting code, wait for (result, out, formats, k), draw
-    the figures with k − 1 forked siblings (sim_plots.draw_shared), report the indices of the
-    shares that failed (None: it cannot tell, all of them)."""
-    failed: list[int] | None = None
+def preparation_order(shapes: list[tuple[int, float]]) -> list[tuple[int, float]]:
+    """``shapes`` reordered so that every distinct shape comes once before any comes twice
+    (the leader may be interrupted by the Result before it has prepared them all)."""
+    rounds: list[list[tuple[int, float]]] = []
+    seen: dict[tuple[int, float], int] = {}
+    for shape in shapes:
+        k = seen.get(shape, 0)
+        seen[shape] = k + 1
+        if k == len(rounds):
+            rounds.append([])
+        rounds[k].append(shape)
+    return [shape for r in rounds for shape in r]
+
+
+def _leader(conn, joints: int | None) -> None:
+    """The leader process: import the plotting code, prepare empty figures for a run of
+    ``joints`` joints until the job arrives, wait for (result, out, formats, k), draw the
+    figures with k − 1 forked siblings (sim_plots.draw_shared) and report the stems of those
+    left undone (None: it cannot tell, all of them)."""
+    failed: list[str] | None = None
     try:
         from hydroarm.viz import sim_plots
 
         sim_plots.figure_modules()
+        blanks = sim_plots.Blanks()
+        for rows, width in preparation_order(sim_plots.blank_shapes(joints)) if joints else ():
+            if conn.poll():
+                break
+            blanks.prepare(rows, width)
         msg = conn.recv()
         if msg is None:
             return
         result, out, formats, k = msg
-        failed = sim_plots.draw_shared(sim_plots.figures(result), Path(out), formats, k)
+        jobs = sim_plots.figures(result, blanks)
+        undone = sim_plots.draw_shared(jobs, Path(out), formats, k)
+        failed = [jobs[i][0] for i in undone]
     except BaseException:
         failed = None
     finally:
@@ -51,8 +74,9 @@ class PlotPool:
         self._job = None  # (result, out, formats, sent)
 
     @classmethod
-    def start(cls, workers: int | None = None) -> PlotPool:
-        """Fork the leader of ``workers`` processes (default: plot_workers for seven figures)."""
+    def start(cls, workers: int | None = None, joints: int | None = None) -> PlotPool:
+        """Fork the leader of ``workers`` processes (default: plot_workers for seven figures),
+        preparing empty figures for a run of ``joints`` joints (None: none)."""
         import multiprocessing
 
         from hydroarm.viz.sim_plots import plot_workers
@@ -62,7 +86,7 @@ class PlotPool:
             return cls()
         ctx = multiprocessing.get_context("fork")
         parent, child = ctx.Pipe()
-        p = ctx.Process(target=_leader, args=(child,), daemon=True)
+        p = ctx.Process(target=_leader, args=(child, joints), daemon=True)
         p.start()
         child.close()
         return cls((p, parent), k)
@@ -103,8 +127,8 @@ class PlotPool:
         p.join()
         self._leader = None
         jobs = sim_plots.figures(result)
-        for index in range(self._k) if failed is None else failed:
-            sim_plots._render(jobs[index :: self._k], out, formats)
+        undone = [job for job in jobs if failed is None or job[0] in failed]
+        sim_plots._render(undone, out, formats)
         return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]
 
     def close(self) -> None:

@@ -21,11 +21,16 @@ from hydroarm.viz.plots import DPI, save_figure
 if TYPE_CHECKING:
     from hydroarm.sim.result import Result
 
+#: makes an empty figure: (rows, width [in]) -> (figure, axes (rows,)); _figure or a Blanks
+BlankMaker = Callable[..., tuple[Any, list]]
 #: an effect whose peak stays below this share of the joint's largest one is left out
 NEGLIGIBLE = 0.01
 #: effort-limit lines are drawn when the peak torque reaches this share of the limit
 LIMIT_LINES_FROM = 0.2
 WIDTH = 8.0
+#: widths of the torque-by-effect and energy figures, with their legends on the right [in]
+EFFECT_WIDTH = WIDTH + 2.2
+ENERGY_WIDTH = WIDTH + 1.5
 #: event kind: colour, marker (None: a vertical line), legend text
 EVENT_STYLE = {
     "joint_limit": ("C1", "v", "joint limit reached"),
@@ -196,11 +201,12 @@ def _style(r: Result) -> dict[str, Any]:
     return {"marker": "."} if r.samples < 3 else {}
 
 
-def joint_figure(r: Result, quantity: str, what: str):
-    """Reference (dashed) and actual (solid) ``quantity`` ("q", "qd", "qdd") per joint."""
+def joint_figure(r: Result, quantity: str, what: str, blank: BlankMaker | None = None):
+    """Reference (dashed) and actual (solid) ``quantity`` ("q", "qd", "qdd") per joint.
+    ``blank`` makes the empty figure (default _figure; this and the other figure functions)."""
     from matplotlib.lines import Line2D
 
-    fig, axes = _figure(r.n)
+    fig, axes = (blank or _figure)(r.n, WIDTH)
     events: set[str] = set()
     actual, ref = getattr(r, quantity), getattr(r, f"{quantity}_ref")
     for j, ax in enumerate(axes):
@@ -224,9 +230,9 @@ def _error_scale(joint_type: str, peak: float) -> tuple[float, str]:
     return (1e3, "mm") if peak < 0.05 else (1.0, "m")
 
 
-def tracking_error_figure(r: Result):
+def tracking_error_figure(r: Result, blank: BlankMaker | None = None):
     """q − q_ref per joint, in mrad or deg (mm or m) by size, with its rms and max."""
-    fig, axes = _figure(r.n)
+    fig, axes = (blank or _figure)(r.n, WIDTH)
     events: set[str] = set()
     e = r.tracking_error
     rms, mx = r.tracking_rms, r.tracking_max
@@ -241,11 +247,11 @@ def tracking_error_figure(r: Result):
     return fig
 
 
-def torque_figure(r: Result):
+def torque_figure(r: Result, blank: BlankMaker | None = None):
     """Applied τ per joint, ±effort limit dotted (meta["effort_limits"]) when it is in reach."""
     from matplotlib.lines import Line2D
 
-    fig, axes = _figure(r.n)
+    fig, axes = (blank or _figure)(r.n, WIDTH)
     events: set[str] = set()
     limits = r.effort_limits
     units = r.quantity_units("tau")
@@ -281,7 +287,7 @@ def significant_effects(r: Result, share: float = NEGLIGIBLE) -> list[str]:
     return [k for k, p in peaks.items() if np.any((p > 0) & (p >= share * scale))]
 
 
-def torque_by_effect_figure(r: Result):
+def torque_by_effect_figure(r: Result, blank: BlankMaker | None = None):
     """τ by physical effect, one line per non-negligible effect, applied τ in black."""
     from matplotlib.lines import Line2D
 
@@ -289,7 +295,7 @@ def torque_by_effect_figure(r: Result):
 
     keep = significant_effects(r)
     left_out = [k for k in r.tau_effects if k not in keep]
-    fig, axes = _figure(r.n, width=WIDTH + 2.2)
+    fig, axes = (blank or _figure)(r.n, EFFECT_WIDTH)
     units = r.quantity_units("tau")
     for j, ax in enumerate(axes):
         ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
@@ -314,12 +320,12 @@ def torque_by_effect_figure(r: Result):
     return fig
 
 
-def energy_figure(r: Result):
+def energy_figure(r: Result, blank: BlankMaker | None = None):
     """The energy series (J); below, the balance residual ΔE_total − ΔW_in + ΔD when the
     total, work_in and dissipated series are all recorded."""
     e = r.energy
     balance = all(k in e for k in ("total", "work_in", "dissipated"))
-    fig, axes = _figure(2 if balance else 1, width=WIDTH + 1.5)
+    fig, axes = (blank or _figure)(2 if balance else 1, ENERGY_WIDTH)
     if not balance:
         fig.set_figheight(4.2)
     ax = axes[0]
@@ -349,65 +355,121 @@ def energy_figure(r: Result):
     return fig
 
 
-def figures(r: Result) -> list[tuple[str, Callable[[], Any]]]:
-    """(file stem, figure maker) of every figure that ``r`` has data for, in order."""
+def figures(r: Result, blank: BlankMaker | None = None) -> list[tuple[str, Callable[[], Any]]]:
+    """(file stem, figure maker) of every figure that ``r`` has data for, in order; the makers
+    take their empty figures from ``blank`` (default: new ones, _figure)."""
     out: list[tuple[str, Callable[[], Any]]] = [
-        (stem, lambda q=q, what=what: joint_figure(r, q, what)) for stem, q, what in JOINT_FIGURES
+        (stem, lambda q=q, what=what: joint_figure(r, q, what, blank))
+        for stem, q, what in JOINT_FIGURES
     ]
-    out.append(("tracking_error", lambda: tracking_error_figure(r)))
-    out.append(("joint_torques", lambda: torque_figure(r)))
+    out.append(("tracking_error", lambda: tracking_error_figure(r, blank)))
+    out.append(("joint_torques", lambda: torque_figure(r, blank)))
     if r.tau_effects:
-        out.append(("torque_by_effect", lambda: torque_by_effect_figure(r)))
+        out.append(("torque_by_effect", lambda: torque_by_effect_figure(r, blank)))
     if r.energy:
-        out.append(("energy", lambda: energy_figure(r)))
+        out.append(("energy", lambda: energy_figure(r, blank)))
     return out
 
 
+def blank_shapes(n: int) -> list[tuple[int, float]]:
+    """(rows, width [in]) of the empty figures that figures() asks for, in its order, for a
+    run of ``n`` joints that records τ by effect and the energy balance."""
+    return [(n, WIDTH)] * (len(JOINT_FIGURES) + 2) + [(n, EFFECT_WIDTH), (2, ENERGY_WIDTH)]
+
+
+class Blanks:
+    """Empty figures made ahead of use: a figure worker makes them while the simulation runs
+    (PlotPool), which takes the making of the axes (a fifth of a figure's cost) off the time
+    after the run. A Blanks is a BlankMaker: ``blanks(rows, width)`` hands out a prepared
+    figure of that shape, or a new one when none is left; the pixels are those of a new
+    figure (tests/test_result.py). (A first draw ahead of use would save little more: the
+    real drawing redoes the ticks and text.)"""
+
+    def __init__(self) -> None:
+        self._ready: dict[tuple[int, float], list[tuple[Any, list]]] = {}
+
+    def prepare(self, rows: int, width: float = WIDTH) -> None:
+        """Make one empty figure of ``rows`` axes, ``width`` inches wide."""
+        self._ready.setdefault((rows, float(width)), []).append(_figure(rows, width))
+
+    def __len__(self) -> int:
+        return sum(len(v) for v in self._ready.values())
+
+    def __call__(self, rows: int, width: float = WIDTH) -> tuple[Any, list]:
+        ready = self._ready.get((rows, float(width)))
+        return ready.pop() if ready else _figure(rows, width)
+
+
 def _render(jobs: list[tuple[str, Callable[[], Any]]], out: Path, formats: Sequence[str]) -> None:
-    """Draw and write (atomically) each (stem, maker) of ``jobs`` in every format."""
+    """Draw and write (atomically) each (stem, maker) of ``jobs`` in every format. (No
+    fig.clear() afterwards: it costs 40 ms a figure, and the garbage collector frees the
+    figure, which no pyplot registry holds.)"""
     for stem, make in jobs:
         fig = make()
-        try:
-            for fmt in formats:
-                save_figure(fig, out / f"{stem}.{fmt}", fmt)
-        finally:
-            fig.clear()
+        for fmt in formats:
+            save_figure(fig, out / f"{stem}.{fmt}", fmt)
 
 
-def _render_in_child(jobs, out: Path, formats: Sequence[str]) -> None:
+def _draw_claimed(jobs, out: Path, formats: Sequence[str], state, lock) -> None:
+    """Draw jobs one at a time, each claimed under ``lock`` from the shared ``state`` (per job:
+    0 to do, 1 being drawn, 2 written), until none is left."""
+    while True:
+        with lock:
+            todo = [i for i in range(len(jobs)) if state[i] == 0]
+            if not todo:
+                return
+            state[todo[0]] = 1
+        _render([jobs[todo[0]]], out, formats)
+        state[todo[0]] = 2
+
+
+def _draw_in_child(jobs, out: Path, formats: Sequence[str], state, lock) -> None:
     """What a forked child of draw_shared runs (its exit code reports success)."""
-    _render(jobs, out, formats)
+    _draw_claimed(jobs, out, formats, state, lock)
 
 
 def draw_shared(jobs, out: Path, formats: Sequence[str], k: int) -> list[int]:
-    """Deal ``jobs`` round-robin over ``k`` processes: this one draws share 0, k − 1 forked
-    children the others. Returns the indices of the shares whose child failed (this process's
-    own failure raises). The children leave by os._exit: no cleanup handlers, no second flush
-    of buffered output."""
+    """Draw ``jobs`` in ``k`` processes, this one and k − 1 forked children, each taking the
+    next job not yet taken (so that they finish together). Returns the indices of the jobs
+    that were not written because a child failed or died (this process's own failure
+    raises). The children leave by os._exit: no cleanup handlers, no second flush of
+    buffered output."""
+    import multiprocessing
     import os
 
-    pids = {}
-    for w in range(1, k):
+    ctx = multiprocessing.get_context("fork")
+    state = ctx.RawArray("b", len(jobs))  # shared with the children
+    lock = ctx.Lock()
+    pids = []
+    for _ in range(1, k):
         pid = os.fork()
         if pid == 0:
             code = 1
             try:
-                _render_in_child(jobs[w::k], out, formats)
+                _draw_in_child(jobs, out, formats, state, lock)
                 code = 0
             finally:
                 os._exit(code)
-        pids[pid] = w
+        pids.append(pid)
     try:
-        _render(jobs[0::k], out, formats)
+        _draw_claimed(jobs, out, formats, state, lock)
     finally:
-        status = {w: os.waitpid(pid, 0)[1] for pid, w in pids.items()}
-    return [w for w, st in status.items() if st != 0]
+        for pid in pids:
+            os.waitpid(pid, 0)
+    return [i for i in range(len(jobs)) if state[i] != 2]
 
 
 def figure_modules() -> None:
-    """Import what drawing a figure needs (matplotlib's Figure and Agg canvas), ahead of use."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401
-    from matplotlib.figure import Figure  # noqa: F401
+    """Import what drawing and writing a figure needs (matplotlib's Figure and Agg canvas,
+    the PNG writer), ahead of use: an empty one-inch figure is written to memory."""
+    import io
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(1.0, 1.0), dpi=DPI)
+    FigureCanvasAgg(fig)
+    fig.savefig(io.BytesIO(), format="png")
 
 
 def plot_workers(n_figures: int) -> int:
@@ -429,14 +491,13 @@ def plot_result(
     τ by effect is recorded) and energy (if energy is recorded), as PNG and with ``svg`` also
     SVG, each atomically. Returns the written paths, figure by figure.
 
-    matplotlib draws in one thread, so the figures are shared out round-robin over ``workers``
-    processes (default plot_workers: one per core): this one and forked children. A child
-    that fails leaves its figures to this process, which then draws them itself."""
+    matplotlib draws in one thread, so the figures are shared out over ``workers`` processes
+    (default plot_workers: one per core): this one and forked children (draw_shared). A
+    figure that a failing child left undone is drawn here."""
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     formats: Sequence[str] = ("png", "svg") if svg else ("png",)
     jobs = figures(r)
     k = plot_workers(len(jobs)) if workers is None else max(1, min(int(workers), len(jobs)))
-    for w in draw_shared(jobs, out, formats, k):
-        _render(jobs[w::k], out, formats)
+    _render([jobs[i] for i in draw_shared(jobs, out, formats, k)], out, formats)
     return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]
