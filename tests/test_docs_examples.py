@@ -94,3 +94,28 @@ def test_hydrodynamics_doc_worked_example():
     dM = hydroarm.mass_matrix(arm, q, env="seawater") - hydroarm.mass_matrix(arm, q)
     assert abs(dM[2, 2] - 0.041459) < 5e-7
     assert abs(dM[2, 2] - 1026.0 * np.pi * 0.03**2 * 0.35**3 / 3) < 1e-12
+
+
+def test_simulation_doc_worked_example(tmp_path):
+    import json
+    import math
+    import re
+    from pathlib import Path
+
+    from click.testing import CliRunner
+
+    from hydroarm.cli import cli
+
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "simulation.md").read_text()
+    printed = re.search(r"## Worked example.*?```text\n(.*?)```", doc, re.S).group(1)
+    out = tmp_path / "seed"
+    r = CliRunner().invoke(cli, ["simulate", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert r.output.replace(str(out), "hydroarm-out/seed") == printed
+    result = hydroarm.sim.result.Result.load(out)
+    theta_f = np.array([math.pi / 3, math.pi / 2, -math.pi / 6])
+    settled = np.abs(result.q[result.t >= 11.0] - theta_f).max(axis=0)
+    np.testing.assert_allclose(settled, [3.4e-5, 3.6e-7, 1.8e-5], rtol=0.02)
+    energy = json.loads((out / "summary.json").read_text())["energy"]
+    assert abs(energy["total_change"] - 5.757) < 5e-4
+    assert abs(energy["balance_residual"] - (-2.1e-5)) < 0.05e-5

@@ -26,15 +26,15 @@ TYPES = ("revolute", "revolute", "prismatic")
 C = np.array([1e-3, 2e-3, 4e-3])  # tracking error amplitudes (rad, rad, m)
 P = np.array([8.0, 3.0, 40.0])  # peak |τ| (N·m, N·m, N)
 LIMITS = [10.0, None, 50.0]
-FIGURES = (
+FIGURES = (  # the default figures
     "joint_displacement",
     "joint_velocity",
     "joint_acceleration",
     "tracking_error",
     "joint_torques",
     "torque_by_effect",
-    "energy",
 )
+ALL_FIGURES = (*FIGURES, "energy")
 
 
 def _pattern(k: np.ndarray) -> np.ndarray:
@@ -636,16 +636,36 @@ def test_prepared_blank_figures_draw_the_pixels_of_new_ones(tmp_path):
 
     r = make_result(T=80)
     blanks = sp.Blanks()
-    for rows, width in sp.blank_shapes(r.n):
+    for rows, width in sp.blank_shapes(r.n, ALL_FIGURES):
         blanks.prepare(rows, width)
-    assert len(blanks) == len(FIGURES)
+    assert len(blanks) == len(ALL_FIGURES)
     (tmp_path / "blanks").mkdir()
-    sp._render(sp.figures(r, blanks), tmp_path / "blanks", ("png",))
+    sp._render(sp.figures(r, blanks, ALL_FIGURES), tmp_path / "blanks", ("png",))
     assert len(blanks) == 0  # blank_shapes names exactly the figures that figures() makes
     assert blanks(2, 3.0)[0].get_size_inches()[0] == 3.0  # none left: a new one
-    want = sp.plot_result(r, tmp_path / "new", workers=1)
+    want = sp.plot_result(r, tmp_path / "new", workers=1, names=ALL_FIGURES)
+    assert [p.stem for p in want] == list(ALL_FIGURES)
     for b in want:
         assert np.array_equal(imread(tmp_path / "blanks" / b.name), imread(b)), b.name
+
+
+def test_the_energy_figure_is_drawn_on_request(tmp_path):
+    from matplotlib.image import imread
+
+    r = make_result(T=80)
+    assert "energy" not in [p.stem for p in r.plot(tmp_path / "default")]
+    paths = r.plot(tmp_path / "some", figures=["energy", "tracking_error", "energy"])
+    assert [p.name for p in paths] == ["tracking_error.png", "energy.png"]  # drawing order
+    img = imread(paths[1])
+    assert img.shape[0] > 300 and img.std() > 0.05  # a drawn figure, not a blank page
+    assert sorted(p.name for p in (tmp_path / "some").iterdir()) == [
+        "energy.png",
+        "tracking_error.png",
+    ]
+    with pytest.raises(InputError, match="unknown figure 'energies'.*'energy'"):
+        r.plot(tmp_path / "bad", figures=["energies"])
+    with pytest.raises(InputError, match="a list of figure names"):
+        r.plot(tmp_path / "bad", figures="energy")
 
 
 def test_plot_pool_prepares_each_shape_once_before_any_twice():

@@ -127,6 +127,14 @@ def test_seed_scenario_has_the_design_values():
     assert sc.output == OutputSpec(
         rate_hz=100.0, plots=True, svg=False, directory="hydroarm-out/seed"
     )
+    assert sc.output.figures == (
+        "joint_displacement",
+        "joint_velocity",
+        "joint_acceleration",
+        "tracking_error",
+        "joint_torques",
+        "torque_by_effect",
+    )  # the energy figure on request: output.figures
     assert sc.output_every == 10 and sc.samples == 1201
 
 
@@ -443,6 +451,9 @@ ERROR_CASES = [
     ({"duration": 30000.0}, "output.rate_hz", f"at most {MAX_SAMPLES:.0e}"),
     ({"output": {"svg": "no"}}, "output.svg", "valid boolean"),
     ({"output": {"directory": ""}}, "output.directory", "at least 1 character"),
+    ({"output": {"figures": ["joint_torques", "energies"]}}, "output.figures[1]", "'energy'"),
+    ({"output": {"figures": []}}, "output.figures", "at least 1 item"),
+    ({"output": {"figures": "energy"}}, "output.figures", "valid list"),
 ]
 
 

@@ -225,6 +225,16 @@ def test_cli_simulate_writes_results_and_prints_a_summary(tmp_path):
     assert r.exit_code == 0, r.output
     assert "tracking error RMS" in r.output and "peak torque" in r.output
     assert not (tmp_path / "b" / "joint_displacement.png").exists()
+    assert not (tmp_path / "energy.png").exists()  # the energy figure is drawn on request
+    pick = 'output.figures=["energy","joint_torques"]'
+    r = CliRunner().invoke(
+        cli, ["simulate", "--out", str(tmp_path / "c"), "--set", "duration=1", "--set", pick]
+    )
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in (tmp_path / "c").glob("*.png")) == [
+        "energy.png",
+        "joint_torques.png",
+    ]
 
 
 def test_cli_simulate_bad_input_is_one_line(tmp_path):

@@ -120,7 +120,8 @@ def simulate_command(
     out = out_dir if out_dir is not None else Path(sc.output.directory)
     plots = sc.output.plots and not no_plots
     # figure workers forked now: their matplotlib imports and empty figures overlap the run
-    with PlotPool.start(joints=sc.model.dof) if plots else PlotPool() as pool:
+    figures = sc.output.figures
+    with PlotPool.start(joints=sc.model.dof, figures=figures) if plots else PlotPool() as pool:
         bar = _ProgressBar(f"simulating {sc.name}", enabled=not as_json)
         try:
             result = simulate(sc, progress=bar)
@@ -132,7 +133,8 @@ def simulate_command(
         finally:
             bar.close()
         if plots:
-            pool.submit(result, out, svg=svg or sc.output.svg)  # drawn while the data is written
+            # drawn while the data is written
+            pool.submit(result, out, svg=svg or sc.output.svg, figures=figures)
         files = result.save(out)
         if plots:
             files += pool.wait()

@@ -20,7 +20,7 @@ import math
 import os
 import re
 import types
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
@@ -639,9 +639,12 @@ class Result:
 
     # -- figures ---------------------------------------------------------------------------
 
-    def plot(self, directory: str | os.PathLike, svg: bool = False) -> list[Path]:
+    def plot(
+        self, directory: str | os.PathLike, svg: bool = False, figures: Sequence[str] | None = None
+    ) -> list[Path]:
         """Write the figures (PNG, and SVG with ``svg``) to ``directory``; returns the paths.
-        See hydroarm.viz.sim_plots.plot_result."""
+        ``figures``: file stems of hydroarm.viz.sim_plots.FIGURE_NAMES (default
+        DEFAULT_FIGURES: all but "energy"). See hydroarm.viz.sim_plots.plot_result."""
         from hydroarm.viz.sim_plots import plot_result
 
-        return plot_result(self, directory, svg=svg)
+        return plot_result(self, directory, svg=svg, names=figures)

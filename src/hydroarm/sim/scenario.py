@@ -56,6 +56,7 @@ from hydroarm.trajectory import (
     via_points,
 )
 from hydroarm.trajectory.paper import paper_trajectory
+from hydroarm.viz.sim_plots import DEFAULT_FIGURES
 
 #: Largest scenario file read (bytes).
 MAX_FILE_BYTES = 1 << 20
@@ -143,13 +144,15 @@ class PrescribedSpec:
 
 @dataclass(frozen=True)
 class OutputSpec:
-    """What a run writes: samples at ``rate_hz`` (Hz), ``plots`` (PNG), ``svg`` copies, into
-    ``directory`` (relative to the working directory unless absolute)."""
+    """What a run writes: samples at ``rate_hz`` (Hz), ``plots`` (PNG): the ``figures``
+    (file stems, hydroarm.viz.sim_plots.FIGURE_NAMES), ``svg`` copies, into ``directory``
+    (relative to the working directory unless absolute)."""
 
     rate_hz: float
     plots: bool
     svg: bool
     directory: str
+    figures: tuple[str, ...] = DEFAULT_FIGURES
 
 
 @dataclass(frozen=True, eq=False)
@@ -1085,6 +1088,7 @@ class _Builder:
         data = {
             "rate_hz": rate,
             "plots": o.plots,
+            "figures": list(dict.fromkeys(o.figures)),
             "svg": o.svg,
             "directory": o.directory if o.directory is not None else directory,
         }
@@ -1105,7 +1109,10 @@ class _Builder:
                 f"{MAX_SAMPLES:.0e} are allowed: lower output.rate_hz",
             )
             return None, data
-        return OutputSpec(float(rate), bool(o.plots), bool(o.svg), data["directory"]), data
+        spec_ = OutputSpec(
+            float(rate), bool(o.plots), bool(o.svg), data["directory"], tuple(data["figures"])
+        )
+        return spec_, data
 
 
 # ---------------------------------------------------------------------------- TOML writer

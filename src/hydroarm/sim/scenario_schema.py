@@ -36,6 +36,7 @@ from hydroarm.model.schema import (
     Vec3,
     toml_number,
 )
+from hydroarm.viz.sim_plots import DEFAULT_FIGURES, FIGURE_NAMES
 
 #: Bounds on what one scenario file may make the program allocate or run.
 MAX_STEPS = 50_000_000  # duration / dt
@@ -293,11 +294,15 @@ class PrescribedTable(StrictModel):
     friction: StrictBool = True
 
 
+FigureName = Literal[FIGURE_NAMES]  # type: ignore[valid-type]
+
+
 class OutputTable(StrictModel):
-    """What a run writes: sample rate (Hz), plots, SVG copies, the directory."""
+    """What a run writes: sample rate (Hz), plots (which figures), SVG copies, the directory."""
 
     rate_hz: Positive | None = None
     plots: StrictBool = True
+    figures: Annotated[list[FigureName], Field(min_length=1)] = list(DEFAULT_FIGURES)
     svg: StrictBool = False
     directory: Annotated[StrictStr, Field(min_length=1)] | None = None
 

@@ -14,6 +14,7 @@ here; where processes cannot be forked there is no leader and ``wait`` is ``resu
 from __future__ import annotations
 
 import contextlib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -35,26 +36,28 @@ def preparation_order(shapes: list[tuple[int, float]]) -> list[tuple[int, float]
     return [shape for r in rounds for shape in r]
 
 
-def _leader(conn, joints: int | None) -> None:
-    """The leader process: import the plotting code, prepare empty figures for a run of
-    ``joints`` joints until the job arrives, wait for (result, out, formats, k), draw the
-    figures with k − 1 forked siblings (sim_plots.draw_shared) and report the stems of those
-    left undone (None: it cannot tell, all of them)."""
+def _leader(conn, joints: int | None, names: tuple[str, ...] | None) -> None:
+    """The leader process: import the plotting code, prepare the empty figures ``names``
+    (default sim_plots.DEFAULT_FIGURES) for a run of ``joints`` joints until the job arrives,
+    wait for (result, out, formats, names, k), draw those figures with k − 1 forked siblings
+    (sim_plots.draw_shared) and report the stems of those left undone (None: it cannot tell,
+    all of them)."""
     failed: list[str] | None = None
     try:
         from hydroarm.viz import sim_plots
 
         sim_plots.figure_modules()
         blanks = sim_plots.Blanks()
-        for rows, width in preparation_order(sim_plots.blank_shapes(joints)) if joints else ():
+        shapes = sim_plots.blank_shapes(joints, names) if joints else []
+        for rows, width in preparation_order(shapes):
             if conn.poll():
                 break
             blanks.prepare(rows, width)
         msg = conn.recv()
         if msg is None:
             return
-        result, out, formats, k = msg
-        jobs = sim_plots.figures(result, blanks)
+        result, out, formats, names, k = msg
+        jobs = sim_plots.figures(result, blanks, names)
         undone = sim_plots.draw_shared(jobs, Path(out), formats, k)
         failed = [jobs[i][0] for i in undone]
     except BaseException:
@@ -71,52 +74,67 @@ class PlotPool:
     def __init__(self, leader=None, workers: int = 0):
         self._leader = leader  # (process, connection) or None
         self._k = workers
-        self._job = None  # (result, out, formats, sent)
+        self._job = None  # (result, out, formats, names, sent)
 
     @classmethod
-    def start(cls, workers: int | None = None, joints: int | None = None) -> PlotPool:
-        """Fork the leader of ``workers`` processes (default: plot_workers for seven figures),
-        preparing empty figures for a run of ``joints`` joints (None: none)."""
+    def start(
+        cls,
+        workers: int | None = None,
+        joints: int | None = None,
+        figures: Sequence[str] | None = None,
+    ) -> PlotPool:
+        """Fork the leader of ``workers`` processes (default: plot_workers for the figures),
+        preparing the empty figures ``figures`` (default sim_plots.DEFAULT_FIGURES) for a run
+        of ``joints`` joints (None: none)."""
         import multiprocessing
 
-        from hydroarm.viz.sim_plots import plot_workers
+        from hydroarm.viz.sim_plots import _names, plot_workers
 
-        k = plot_workers(7) if workers is None else int(workers)
+        names = _names(figures)
+        k = plot_workers(len(names)) if workers is None else int(workers)
         if k < 1 or "fork" not in multiprocessing.get_all_start_methods():
             return cls()
         ctx = multiprocessing.get_context("fork")
         parent, child = ctx.Pipe()
-        p = ctx.Process(target=_leader, args=(child, joints), daemon=True)
+        p = ctx.Process(target=_leader, args=(child, joints, names), daemon=True)
         p.start()
         child.close()
         return cls((p, parent), k)
 
-    def submit(self, result: Result, directory, svg: bool = False) -> None:
-        """Start drawing ``result``'s figures into ``directory`` (created if needed)."""
+    def submit(
+        self, result: Result, directory, svg: bool = False, figures: Sequence[str] | None = None
+    ) -> None:
+        """Start drawing ``result``'s figures ``figures`` (default sim_plots.DEFAULT_FIGURES)
+        into ``directory`` (created if needed)."""
         from hydroarm.sim.result import Result
+        from hydroarm.viz.sim_plots import _names
 
+        names = _names(figures)
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         formats = ("png", "svg") if svg else ("png",)
         sent = False
         if self._leader is not None and type(result) is Result:  # a prescribed run draws its own
             try:
-                self._leader[1].send((result, str(out), formats, self._k))
+                self._leader[1].send((result, str(out), formats, names, self._k))
                 sent = True
             except Exception:
                 sent = False
-        self._job = (result, out, formats, sent)
+        self._job = (result, out, formats, names, sent)
 
     def wait(self) -> list[Path]:
         """Wait for the submitted figures; draw here whatever the workers did not. Returns the
         paths, figure by figure, as Result.plot does."""
         if self._job is None:
             raise RuntimeError("PlotPool.wait before submit")
-        result, out, formats, sent = self._job
+        result, out, formats, names, sent = self._job
         self._job = None
         if not sent:
             self.close()
-            return result.plot(out, svg="svg" in formats)
+            from hydroarm.sim.result import Result
+
+            kw = {"figures": names} if type(result) is Result else {}  # a prescribed run's own
+            return result.plot(out, svg="svg" in formats, **kw)
         from hydroarm.viz import sim_plots
 
         p, conn = self._leader
@@ -126,7 +144,7 @@ class PlotPool:
             failed = None
         p.join()
         self._leader = None
-        jobs = sim_plots.figures(result)
+        jobs = sim_plots.figures(result, names=names)
         undone = [job for job in jobs if failed is None or job[0] in failed]
         sim_plots._render(undone, out, formats)
         return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]

@@ -47,6 +47,17 @@ JOINT_FIGURES = (
     ("joint_velocity", "qd", "Joint velocity"),
     ("joint_acceleration", "qdd", "Joint acceleration"),
 )
+#: every figure of a Result, in drawing order (file stems)
+FIGURE_NAMES = (
+    *(stem for stem, _, _ in JOINT_FIGURES),
+    "tracking_error",
+    "joint_torques",
+    "torque_by_effect",
+    "energy",
+)
+#: the figures drawn unless others are asked for: all but the energy figure, which is one
+#: figure in seven of `hydroarm simulate`'s time and is drawn on request (output.figures)
+DEFAULT_FIGURES = FIGURE_NAMES[:-1]
 
 
 def _finite(y: np.ndarray) -> np.ndarray:
@@ -355,26 +366,44 @@ def energy_figure(r: Result, blank: BlankMaker | None = None):
     return fig
 
 
-def figures(r: Result, blank: BlankMaker | None = None) -> list[tuple[str, Callable[[], Any]]]:
-    """(file stem, figure maker) of every figure that ``r`` has data for, in order; the makers
-    take their empty figures from ``blank`` (default: new ones, _figure)."""
-    out: list[tuple[str, Callable[[], Any]]] = [
-        (stem, lambda q=q, what=what: joint_figure(r, q, what, blank))
+def _names(names: Sequence[str] | None) -> tuple[str, ...]:
+    """``names`` (default DEFAULT_FIGURES) checked against FIGURE_NAMES, in drawing order."""
+    if names is None:
+        return DEFAULT_FIGURES
+    from hydroarm.validation import InputError
+
+    if isinstance(names, str):
+        raise InputError(f"figures must be a list of figure names, got {names!r}")
+    unknown = [x for x in names if x not in FIGURE_NAMES]
+    if unknown:
+        raise InputError(f"unknown figure {unknown[0]!r}; the figures are {FIGURE_NAMES}")
+    return tuple(x for x in FIGURE_NAMES if x in names)
+
+
+def figures(
+    r: Result, blank: BlankMaker | None = None, names: Sequence[str] | None = None
+) -> list[tuple[str, Callable[[], Any]]]:
+    """(file stem, figure maker) of the figures ``names`` (default DEFAULT_FIGURES) that ``r``
+    has data for, in FIGURE_NAMES order; the makers take their empty figures from ``blank``
+    (default: new ones, _figure)."""
+    makers: dict[str, Callable[[], Any]] = {
+        stem: (lambda q=q, what=what: joint_figure(r, q, what, blank))
         for stem, q, what in JOINT_FIGURES
-    ]
-    out.append(("tracking_error", lambda: tracking_error_figure(r, blank)))
-    out.append(("joint_torques", lambda: torque_figure(r, blank)))
+    }
+    makers["tracking_error"] = lambda: tracking_error_figure(r, blank)
+    makers["joint_torques"] = lambda: torque_figure(r, blank)
     if r.tau_effects:
-        out.append(("torque_by_effect", lambda: torque_by_effect_figure(r, blank)))
+        makers["torque_by_effect"] = lambda: torque_by_effect_figure(r, blank)
     if r.energy:
-        out.append(("energy", lambda: energy_figure(r, blank)))
-    return out
+        makers["energy"] = lambda: energy_figure(r, blank)
+    return [(stem, makers[stem]) for stem in _names(names) if stem in makers]
 
 
-def blank_shapes(n: int) -> list[tuple[int, float]]:
-    """(rows, width [in]) of the empty figures that figures() asks for, in its order, for a
-    run of ``n`` joints that records τ by effect and the energy balance."""
-    return [(n, WIDTH)] * (len(JOINT_FIGURES) + 2) + [(n, EFFECT_WIDTH), (2, ENERGY_WIDTH)]
+def blank_shapes(n: int, names: Sequence[str] | None = None) -> list[tuple[int, float]]:
+    """(rows, width [in]) of the empty figures that figures(r, names=names) asks for, in its
+    order, for a run of ``n`` joints that records τ by effect and the energy balance."""
+    shape = {"torque_by_effect": (n, EFFECT_WIDTH), "energy": (2, ENERGY_WIDTH)}
+    return [shape.get(stem, (n, WIDTH)) for stem in _names(names)]
 
 
 class Blanks:
@@ -484,12 +513,17 @@ def plot_workers(n_figures: int) -> int:
 
 
 def plot_result(
-    r: Result, directory: str | Path, svg: bool = False, workers: int | None = None
+    r: Result,
+    directory: str | Path,
+    svg: bool = False,
+    workers: int | None = None,
+    names: Sequence[str] | None = None,
 ) -> list[Path]:
-    """Write the figures of ``r`` to ``directory`` (created if needed): joint_displacement,
-    joint_velocity, joint_acceleration, tracking_error, joint_torques, torque_by_effect (if
-    τ by effect is recorded) and energy (if energy is recorded), as PNG and with ``svg`` also
-    SVG, each atomically. Returns the written paths, figure by figure.
+    """Write the figures ``names`` of ``r`` (FIGURE_NAMES; default DEFAULT_FIGURES:
+    joint_displacement, joint_velocity, joint_acceleration, tracking_error, joint_torques and
+    torque_by_effect if τ by effect is recorded; energy, if recorded, on request) to
+    ``directory`` (created if needed), as PNG and with ``svg`` also SVG, each atomically.
+    Returns the written paths, figure by figure.
 
     matplotlib draws in one thread, so the figures are shared out over ``workers`` processes
     (default plot_workers: one per core): this one and forked children (draw_shared). A
@@ -497,7 +531,7 @@ def plot_result(
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
     formats: Sequence[str] = ("png", "svg") if svg else ("png",)
-    jobs = figures(r)
+    jobs = figures(r, names=names)
     k = plot_workers(len(jobs)) if workers is None else max(1, min(int(workers), len(jobs)))
     _render([jobs[i] for i in draw_shared(jobs, out, formats, k)], out, formats)
     return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]
