@@ -12,6 +12,7 @@ five (target < 5 s).
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import tempfile
@@ -60,14 +61,26 @@ def end_to_end(runs: int = 5) -> list[float]:
     """Wall times (s) of ``runs`` fresh ``hydroarm simulate`` processes, after one that warms
     the caches."""
     times = []
+    # as on a usual machine, Python may cache bytecode (some sandboxes turn that off)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     with tempfile.TemporaryDirectory() as d:
         cmd = [sys.executable, "-m", "hydroarm", "simulate", "--out", d]
-        subprocess.run(cmd, check=True, capture_output=True)  # compile / warm the caches
+        subprocess.run(cmd, check=True, capture_output=True, env=env)  # compile, warm caches
         for _ in range(runs):
             t0 = time.perf_counter()
-            subprocess.run(cmd, check=True, capture_output=True)
+            subprocess.run(cmd, check=True, capture_output=True, env=env)
             times.append(time.perf_counter() - t0)
     return times
+
+
+def host_speed() -> float:
+    """Seconds for a 5·10⁶-iteration pure-Python loop: how fast the host is right now (the
+    end-to-end time is mostly Python, so it scales with this)."""
+    t0 = time.perf_counter()
+    s = 0
+    for i in range(5_000_000):
+        s += i
+    return time.perf_counter() - t0
 
 
 def main() -> None:
@@ -83,7 +96,9 @@ def main() -> None:
         [("hydroarm compiled loop", ours, "mujoco mj_step loop", theirs, ours / theirs)],
         ("hydroarm", "s", "mujoco", "s", "÷"),
     )
+    speed = host_speed()
     e2e = end_to_end()
+    speed = min(speed, host_speed())
     best, median = min(e2e), float(np.median(e2e))
     report(
         "hydroarm simulate, end to end (fresh process, caches warm; five runs)",
@@ -93,6 +108,7 @@ def main() -> None:
         ],
         ("hydroarm simulate", "s", "", "s", "÷"),
     )
+    print(f"host speed: a 5e6-iteration Python loop takes {speed:.2f} s here")
 
 
 if __name__ == "__main__":

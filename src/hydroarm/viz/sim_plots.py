@@ -439,12 +439,18 @@ def _render(jobs: list[tuple[str, Callable[[], Any]]], out: Path, formats: Seque
             save_figure(fig, out / f"{stem}.{fmt}", fmt)
 
 
+#: the figures that take longest to draw (most lines and axes), taken first so that the
+#: workers finish together
+SLOW_FIGURES = ("torque_by_effect", "energy")
+
+
 def _draw_claimed(jobs, out: Path, formats: Sequence[str], state, lock) -> None:
     """Draw jobs one at a time, each claimed under ``lock`` from the shared ``state`` (per job:
-    0 to do, 1 being drawn, 2 written), until none is left."""
+    0 to do, 1 being drawn, 2 written), SLOW_FIGURES first, until none is left."""
+    order = sorted(range(len(jobs)), key=lambda i: jobs[i][0] not in SLOW_FIGURES)
     while True:
         with lock:
-            todo = [i for i in range(len(jobs)) if state[i] == 0]
+            todo = [i for i in order if state[i] == 0]
             if not todo:
                 return
             state[todo[0]] = 1
@@ -459,10 +465,10 @@ def _draw_in_child(jobs, out: Path, formats: Sequence[str], state, lock) -> None
 
 def draw_shared(jobs, out: Path, formats: Sequence[str], k: int) -> list[int]:
     """Draw ``jobs`` in ``k`` processes, this one and k − 1 forked children, each taking the
-    next job not yet taken (so that they finish together). Returns the indices of the jobs
-    that were not written because a child failed or died (this process's own failure
-    raises). The children leave by os._exit: no cleanup handlers, no second flush of
-    buffered output."""
+    next job not yet taken, the slow ones first (so that they finish together). Returns the
+    indices of the jobs that were not written because a child failed or died (this process's
+    own failure raises). The children leave by os._exit: no cleanup handlers, no second flush
+    of buffered output."""
     import multiprocessing
     import os
 
