@@ -7,7 +7,8 @@ compiled loop; MuJoCo with its ellipsoid fluid model on (density 1026 kg/m³, vi
 seawater), the PD law computed in Python each step and gravity compensation by ``gravcomp``
 (DESIGN.md §7). Reported: seconds per run and the ratio hydroarm / MuJoCo (target ≤ 1.0), and
 `hydroarm simulate` end to end in a fresh process after the first compile, best and median of
-five (target < 5 s).
+five (target < 5 s), each run with the host's speed just before it (a fixed Python loop: on a
+shared machine the same code's time follows it).
 """
 
 from __future__ import annotations
@@ -57,20 +58,21 @@ def hydroarm_loop(sc) -> float:
     return elapsed
 
 
-def end_to_end(runs: int = 5) -> list[float]:
-    """Wall times (s) of ``runs`` fresh ``hydroarm simulate`` processes, after one that warms
-    the caches."""
-    times = []
+def end_to_end(runs: int = 5) -> list[tuple[float, float]]:
+    """(host speed, wall time) of ``runs`` fresh ``hydroarm simulate`` processes, after one
+    that warms the caches; the host speed (host_speed) is taken just before each run."""
+    out = []
     # as on a usual machine, Python may cache bytecode (some sandboxes turn that off)
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     with tempfile.TemporaryDirectory() as d:
         cmd = [sys.executable, "-m", "hydroarm", "simulate", "--out", d]
         subprocess.run(cmd, check=True, capture_output=True, env=env)  # compile, warm caches
         for _ in range(runs):
+            speed = host_speed()
             t0 = time.perf_counter()
             subprocess.run(cmd, check=True, capture_output=True, env=env)
-            times.append(time.perf_counter() - t0)
-    return times
+            out.append((speed, time.perf_counter() - t0))
+    return out
 
 
 def host_speed() -> float:
@@ -86,20 +88,20 @@ def host_speed() -> float:
 def main() -> None:
     sc = hydroarm.load_scenario("seed")
     hydroarm_loop(sc)  # compile
-    ours = min(hydroarm_loop(sc) for _ in range(5))
-    theirs = min(
-        mujoco_run(sc.model, sc.trajectory, sc.duration, sc.dt, sc.controller.kp, sc.controller.kd)
-        for _ in range(5)
-    )
+    ours = theirs = float("inf")
+    for _ in range(7):  # interleaved rounds: a slow spell of the shared host hits both
+        ours = min(ours, hydroarm_loop(sc))
+        theirs = min(theirs, mujoco_run(sc.model, sc.trajectory, sc.duration, sc.dt,
+                                        sc.controller.kp, sc.controller.kd))  # fmt: skip
     report(
-        "seed scenario, 12 s at 1 kHz, RK4, PD (+ gravity) every step, in seawater (s per run)",
+        "seed scenario, 12 s at 1 kHz, RK4, PD (+ gravity) every step, in seawater "
+        "(s per run, best of 7 interleaved)",
         [("hydroarm compiled loop", ours, "mujoco mj_step loop", theirs, ours / theirs)],
         ("hydroarm", "s", "mujoco", "s", "÷"),
     )
-    speed = host_speed()
     e2e = end_to_end()
-    speed = min(speed, host_speed())
-    best, median = min(e2e), float(np.median(e2e))
+    times = [t for _, t in e2e]
+    best, median = min(times), float(np.median(times))
     report(
         "hydroarm simulate, end to end (fresh process, caches warm; five runs)",
         [
@@ -108,7 +110,9 @@ def main() -> None:
         ],
         ("hydroarm simulate", "s", "", "s", "÷"),
     )
-    print(f"host speed: a 5e6-iteration Python loop takes {speed:.2f} s here")
+    # the end-to-end time is mostly Python, so it follows the shared host's speed
+    pairs = ", ".join(f"{t:.2f} s at {s:.2f} s" for s, t in sorted(e2e))
+    print(f"each run, after the host's 5e6-iteration Python loop took: {pairs}")
 
 
 if __name__ == "__main__":
