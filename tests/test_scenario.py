@@ -127,14 +127,10 @@ def test_seed_scenario_has_the_design_values():
     assert sc.output == OutputSpec(
         rate_hz=100.0, plots=True, svg=False, directory="hydroarm-out/seed"
     )
-    assert sc.output.figures == (
-        "joint_displacement",
-        "joint_velocity",
-        "joint_acceleration",
-        "tracking_error",
-        "joint_torques",
-        "torque_by_effect",
-    )  # the energy figure on request: output.figures
+    from hydroarm.viz.sim_plots import DEFAULT_FIGURES, FIGURE_NAMES
+
+    assert sc.output.figures == DEFAULT_FIGURES == FIGURE_NAMES[:-1]
+    assert FIGURE_NAMES[-1] == "energy"  # the energy figure on request: output.figures
     assert sc.output_every == 10 and sc.samples == 1201
 
 

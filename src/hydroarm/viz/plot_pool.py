@@ -88,9 +88,9 @@ class PlotPool:
         of ``joints`` joints (None: none)."""
         import multiprocessing
 
-        from hydroarm.viz.sim_plots import _names, plot_workers
+        from hydroarm.viz.sim_plots import figure_names, plot_workers
 
-        names = _names(figures)
+        names = figure_names(figures)
         k = plot_workers(len(names)) if workers is None else int(workers)
         if k < 1 or "fork" not in multiprocessing.get_all_start_methods():
             return cls()
@@ -107,9 +107,9 @@ class PlotPool:
         """Start drawing ``result``'s figures ``figures`` (default sim_plots.DEFAULT_FIGURES)
         into ``directory`` (created if needed)."""
         from hydroarm.sim.result import Result
-        from hydroarm.viz.sim_plots import _names
+        from hydroarm.viz.sim_plots import figure_names
 
-        names = _names(figures)
+        names = figure_names(figures)
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         formats = ("png", "svg") if svg else ("png",)

@@ -366,7 +366,7 @@ def energy_figure(r: Result, blank: BlankMaker | None = None):
     return fig
 
 
-def _names(names: Sequence[str] | None) -> tuple[str, ...]:
+def figure_names(names: Sequence[str] | None) -> tuple[str, ...]:
     """``names`` (default DEFAULT_FIGURES) checked against FIGURE_NAMES, in drawing order."""
     if names is None:
         return DEFAULT_FIGURES
@@ -396,14 +396,14 @@ def figures(
         makers["torque_by_effect"] = lambda: torque_by_effect_figure(r, blank)
     if r.energy:
         makers["energy"] = lambda: energy_figure(r, blank)
-    return [(stem, makers[stem]) for stem in _names(names) if stem in makers]
+    return [(stem, makers[stem]) for stem in figure_names(names) if stem in makers]
 
 
 def blank_shapes(n: int, names: Sequence[str] | None = None) -> list[tuple[int, float]]:
     """(rows, width [in]) of the empty figures that figures(r, names=names) asks for, in its
     order, for a run of ``n`` joints that records τ by effect and the energy balance."""
     shape = {"torque_by_effect": (n, EFFECT_WIDTH), "energy": (2, ENERGY_WIDTH)}
-    return [shape.get(stem, (n, WIDTH)) for stem in _names(names)]
+    return [shape.get(stem, (n, WIDTH)) for stem in figure_names(names)]
 
 
 class Blanks:
