@@ -107,7 +107,9 @@ def simulate_command(
 ) -> None:
     """Simulate SCENARIO (a built-in name or a .toml file; default: the built-in `seed`),
     write the results (CSV, NPZ, summary.json) and figures to --out, and print a summary:
-    tracking error, peak torques, energy.
+    tracking error, peak torques, energy. The figures are the scenario's output.figures:
+    all but the energy figure unless asked for, e.g.
+    --set 'output.figures=["tracking_error","energy"]'.
 
     A diverging run stops with an error naming the time and the state; what was computed up to
     then is written all the same.
