@@ -82,6 +82,13 @@ def white_speed(s, g, w1, w2):
 
 
 @kernel
+def point_velocity(rx, ry, rz, w0, w1, w2, px, py, pz):
+    """The velocity v_r + ω × p of the point p of a link whose twist relative to the water is
+    [ω; v_r], as three scalars (link coordinates)."""
+    return rx + w1 * pz - w2 * py, ry + w2 * px - w0 * pz, rz + w0 * py - w1 * px
+
+
+@kernel
 def strip_drag(gx, gy, gz, SH, k, TRE, TCD, cn, ca, nu):
     """(fx, fy, fz, |w_n|): the drag force of one strip of segment k (row k of SH,
     hydro/packing.py), link coordinates, for its velocity relative to the water w = (gx, gy,
@@ -192,9 +199,7 @@ def fluid_wrenches(n, FL, hyd, out):
             if munk_off:
                 # take the segment's potential-flow couple w_m × (L m'_A w_m) back out
                 px, py, pz = SH[k, S_MID], SH[k, S_MID + 1], SH[k, S_MID + 2]
-                gx = rx + w1 * pz - w2 * py
-                gy = ry + w2 * px - w0 * pz
-                gz = rz + w0 * py - w1 * px
+                gx, gy, gz = point_velocity(rx, ry, rz, w0, w1, w2, px, py, pz)
                 hx = SH[k, S_LMA] * gx + SH[k, S_LMA + 1] * gy + SH[k, S_LMA + 2] * gz
                 hy = SH[k, S_LMA + 3] * gx + SH[k, S_LMA + 4] * gy + SH[k, S_LMA + 5] * gz
                 hz = SH[k, S_LMA + 6] * gx + SH[k, S_LMA + 7] * gy + SH[k, S_LMA + 8] * gz
@@ -216,10 +221,7 @@ def fluid_wrenches(n, FL, hyd, out):
                 s = QP[j, 0] * L
                 wgt = QP[j, 1]
                 px, py, pz = p0x + s * ex, p0y + s * ey, p0z + s * ez
-                # point velocity relative to the water: v_r + ω × p
-                gx = rx + w1 * pz - w2 * py
-                gy = ry + w2 * px - w0 * pz
-                gz = rz + w0 * py - w1 * px
+                gx, gy, gz = point_velocity(rx, ry, rz, w0, w1, w2, px, py, pz)
                 fx, fy, fz, sp = strip_drag(gx, gy, gz, SH, k, TRE, TCD, cn * wgt, ca * wgt, nu)
                 o0 += py * fz - pz * fy
                 o1 += pz * fx - px * fz
