@@ -629,18 +629,27 @@ def test_a_figure_whose_worker_died_while_drawing_it_is_drawn_again(tmp_path, mo
         assert np.array_equal(imread(a), imread(b)), a.name
 
 
-def test_prepared_blank_figures_draw_the_pixels_of_new_ones(tmp_path):
+@pytest.mark.parametrize("span", [None, (0.0, 0.79), (0.0, 30.0)])
+def test_prepared_blank_figures_draw_the_pixels_of_new_ones(tmp_path, span):
+    """With their ticks made for the run's time span, for none, and for a wrong one."""
     from matplotlib.image import imread
 
     from hydroarm.viz import sim_plots as sp
 
-    r = make_result(T=80)
-    blanks = sp.Blanks()
+    r = make_result(T=80)  # t from 0 to 0.79 s
+    blanks = sp.Blanks(span)
     for rows, width in sp.blank_shapes(r.n, ALL_FIGURES):
         blanks.prepare(rows, width)
     assert len(blanks) == len(ALL_FIGURES)
     (tmp_path / "blanks").mkdir()
-    sp._render(sp.figures(r, blanks, ALL_FIGURES), tmp_path / "blanks", ("png",))
+    made = []
+    for stem, make in sp.figures(r, blanks, ALL_FIGURES):
+        fig = make()
+        made.append([(len(a.xaxis.majorTicks), len(a.yaxis.majorTicks)) for a in fig.axes])
+        sp.save_figure(fig, tmp_path / "blanks" / f"{stem}.png", "png")
+        drawn = [(len(a.xaxis.majorTicks), len(a.yaxis.majorTicks)) for a in fig.axes]
+        if span == (0.0, 0.79):  # the ticks made ahead were enough
+            assert drawn == made[-1], stem
     assert len(blanks) == 0  # blank_shapes names exactly the figures that figures() makes
     assert blanks(2, 3.0)[0].get_size_inches()[0] == 3.0  # none left: a new one
     want = sp.plot_result(r, tmp_path / "new", workers=1, names=ALL_FIGURES)

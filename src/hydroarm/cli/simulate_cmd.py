@@ -123,7 +123,8 @@ def simulate_command(
     plots = sc.output.plots and not no_plots
     # figure workers forked now: their matplotlib imports and empty figures overlap the run
     figures = sc.output.figures
-    with PlotPool.start(joints=sc.model.dof, figures=figures) if plots else PlotPool() as pool:
+    start = {"joints": sc.model.dof, "figures": figures, "duration": sc.duration}
+    with PlotPool.start(**start) if plots else PlotPool() as pool:
         bar = _ProgressBar(f"simulating {sc.name}", enabled=not as_json)
         try:
             result = simulate(sc, progress=bar)

@@ -17,7 +17,6 @@ matplotlib is imported inside the functions: importing this module stays light.
 
 from __future__ import annotations
 
-import io
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +26,7 @@ import numpy as np
 
 from hydroarm.errors import HydroarmError
 from hydroarm.fileio import write_atomic
+from hydroarm.viz.plots import figure_bytes
 
 if TYPE_CHECKING:
     from hydroarm.sim.prescribed import PrescribedResult
@@ -267,15 +267,6 @@ class Rendered:
     caption: str
     png: bytes
     svg: bytes | None = None
-
-
-def figure_bytes(fig, fmt: str = "png") -> bytes:
-    """``fig`` rendered to bytes (PNG: light compression; SVG without a date)."""
-    buf = io.BytesIO()
-    metadata = {"Date": None} if fmt == "svg" else None
-    extra = {"pil_kwargs": {"compress_level": 3}} if fmt == "png" else {}
-    fig.savefig(buf, format=fmt, dpi=DPI, metadata=metadata, **extra)
-    return buf.getvalue()
 
 
 def _finite(y: np.ndarray) -> np.ndarray:
@@ -621,8 +612,8 @@ def render_figures(
         fig = spec.make()
         try:
             title = fig._suptitle.get_text() if fig._suptitle is not None else spec.stem
-            png = figure_bytes(fig, "png")
-            sv = figure_bytes(fig, "svg") if svg else None
+            png = figure_bytes(fig, "png", DPI)
+            sv = figure_bytes(fig, "svg", DPI) if svg else None
         finally:
             fig.clear()
         out.append(Rendered(spec.stem, title, spec.caption, png, sv))

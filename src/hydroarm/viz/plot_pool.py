@@ -36,9 +36,12 @@ def preparation_order(shapes: list[tuple[int, float]]) -> list[tuple[int, float]
     return [shape for r in rounds for shape in r]
 
 
-def _leader(conn, joints: int | None, names: tuple[str, ...] | None) -> None:
+def _leader(
+    conn, joints: int | None, names: tuple[str, ...] | None, duration: float | None = None
+) -> None:
     """The leader process: import the plotting code, prepare the empty figures ``names``
-    (default sim_plots.DEFAULT_FIGURES) for a run of ``joints`` joints until the job arrives,
+    (default sim_plots.DEFAULT_FIGURES) for a run of ``joints`` joints lasting ``duration``
+    s (None: not known) until the job arrives,
     wait for (result, out, formats, names, k), draw those figures with k − 1 forked siblings
     (sim_plots.draw_shared) and report the stems of those left undone (None: it cannot tell,
     all of them)."""
@@ -47,7 +50,7 @@ def _leader(conn, joints: int | None, names: tuple[str, ...] | None) -> None:
         from hydroarm.viz import sim_plots
 
         sim_plots.figure_modules()
-        blanks = sim_plots.Blanks()
+        blanks = sim_plots.Blanks(None if duration is None else (0.0, float(duration)))
         shapes = sim_plots.blank_shapes(joints, names) if joints else []
         for rows, width in preparation_order(shapes):
             if conn.poll():
@@ -82,10 +85,11 @@ class PlotPool:
         workers: int | None = None,
         joints: int | None = None,
         figures: Sequence[str] | None = None,
+        duration: float | None = None,
     ) -> PlotPool:
         """Fork the leader of ``workers`` processes (default: plot_workers for the figures),
         preparing the empty figures ``figures`` (default sim_plots.DEFAULT_FIGURES) for a run
-        of ``joints`` joints (None: none)."""
+        of ``joints`` joints (None: none) lasting ``duration`` s (None: not known)."""
         import multiprocessing
 
         from hydroarm.viz.sim_plots import figure_names, plot_workers
@@ -96,7 +100,7 @@ class PlotPool:
             return cls()
         ctx = multiprocessing.get_context("fork")
         parent, child = ctx.Pipe()
-        p = ctx.Process(target=_leader, args=(child, joints, names), daemon=True)
+        p = ctx.Process(target=_leader, args=(child, joints, names, duration), daemon=True)
         p.start()
         child.close()
         return cls((p, parent), k)

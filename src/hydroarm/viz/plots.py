@@ -32,14 +32,36 @@ def _series(a, name: str, shape: tuple[int, int]) -> np.ndarray:
     return arr
 
 
-def save_figure(fig, path: Path, fmt: str, dpi: int = DPI) -> None:
-    """Render ``fig`` to bytes in format ``fmt`` and write them atomically to ``path``."""
-    buf = io.BytesIO()
-    metadata = {"Date": None} if fmt == "svg" else None  # reproducible SVG
-    # PNG: light zlib compression; the default level takes most of the save time
-    extra = {"pil_kwargs": {"compress_level": 3}} if fmt == "png" else {}
-    fig.savefig(buf, format=fmt, dpi=dpi, metadata=metadata, **extra)
-    write_atomic(path, buf.getvalue())
+def figure_bytes(fig, fmt: str = "png", dpi: float = DPI) -> bytes:
+    """``fig`` rendered at ``dpi`` to the bytes of a ``fmt`` file: PNG drawn on the Agg canvas
+    and encoded by viz/png.py (savefig's PNG writer is three to four times slower); other
+    formats by savefig (SVG without a date, so that it is reproducible)."""
+    if fmt != "png":
+        buf = io.BytesIO()
+        metadata = {"Date": None} if fmt == "svg" else None
+        fig.savefig(buf, format=fmt, dpi=dpi, metadata=metadata)
+        return buf.getvalue()
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from hydroarm.viz.png import encode_png
+
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    own = fig.dpi
+    try:
+        fig.dpi = dpi  # as savefig does: the same size in inches, ``dpi`` pixels per inch
+        canvas.draw()
+        rgba = np.asarray(canvas.buffer_rgba())
+        software = f"Matplotlib version{matplotlib.__version__}, https://matplotlib.org/"
+        return encode_png(rgba, dpi, software)
+    finally:
+        fig.dpi = own
+
+
+def save_figure(fig, path: Path, fmt: str, dpi: float = DPI) -> None:
+    """Render ``fig`` to bytes in format ``fmt`` (figure_bytes) and write them atomically to
+    ``path``."""
+    write_atomic(path, figure_bytes(fig, fmt, dpi))
 
 
 def _limit_lines(ax, limits: np.ndarray, names: Sequence[str], colors: list) -> None:

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hydroarm.viz.plots import DPI, save_figure
+from hydroarm.viz.plots import DPI, figure_bytes, save_figure
 
 if TYPE_CHECKING:
     from hydroarm.sim.result import Result
@@ -406,20 +406,40 @@ def blank_shapes(n: int, names: Sequence[str] | None = None) -> list[tuple[int, 
     return [shape.get(stem, (n, WIDTH)) for stem in figure_names(names)]
 
 
+#: at most this many tick intervals on an axis (matplotlib's AutoLocator, nbins "auto")
+AUTO_BINS = 9
+
+
+def _make_ticks(axes: list, span: tuple[float, float] | None) -> None:
+    """Create the tick objects that drawing ``axes`` will use (a fifth of a figure's drawing
+    time is their creation; the ones not used are not drawn): on the time axis those of
+    ``span`` (None: as many as it can take), on the value axes as many as fit."""
+    for ax in axes:
+        locator = ax.xaxis.get_major_locator()
+        fit = min(max(ax.xaxis.get_tick_space(), 1), AUTO_BINS) + 3  # in range, one beyond each
+        nx = len(locator.tick_values(*span)) if span is not None else fit
+        ax.xaxis.get_major_ticks(nx)
+        ax.yaxis.get_major_ticks(min(max(ax.yaxis.get_tick_space(), 1), AUTO_BINS) + 3)
+
+
 class Blanks:
     """Empty figures made ahead of use: a figure worker makes them while the simulation runs
-    (PlotPool), which takes the making of the axes (a fifth of a figure's cost) off the time
-    after the run. A Blanks is a BlankMaker: ``blanks(rows, width)`` hands out a prepared
-    figure of that shape, or a new one when none is left; the pixels are those of a new
-    figure (tests/test_result.py). (A first draw ahead of use would save little more: the
-    real drawing redoes the ticks and text.)"""
+    (PlotPool), which takes the making of the axes and of their ticks (together two fifths
+    of a figure's cost) off the time after the run. A Blanks is a BlankMaker:
+    ``blanks(rows, width)`` hands out a prepared figure of that shape, or a new one when none
+    is left; the pixels are those of a new figure (tests/test_result.py). (A first draw
+    ahead of use would save little more: the real drawing redoes the tick positions and the
+    text.) ``span`` is the time axis' range if known, (0, duration)."""
 
-    def __init__(self) -> None:
+    def __init__(self, span: tuple[float, float] | None = None) -> None:
         self._ready: dict[tuple[int, float], list[tuple[Any, list]]] = {}
+        self.span = span
 
     def prepare(self, rows: int, width: float = WIDTH) -> None:
-        """Make one empty figure of ``rows`` axes, ``width`` inches wide."""
-        self._ready.setdefault((rows, float(width)), []).append(_figure(rows, width))
+        """Make one empty figure of ``rows`` axes, ``width`` inches wide, with its ticks."""
+        fig, axes = _figure(rows, width)
+        _make_ticks(axes, self.span)
+        self._ready.setdefault((rows, float(width)), []).append((fig, axes))
 
     def __len__(self) -> int:
         return sum(len(v) for v in self._ready.values())
@@ -496,15 +516,13 @@ def draw_shared(jobs, out: Path, formats: Sequence[str], k: int) -> list[int]:
 
 def figure_modules() -> None:
     """Import what drawing and writing a figure needs (matplotlib's Figure and Agg canvas,
-    the PNG writer), ahead of use: an empty one-inch figure is written to memory."""
-    import io
-
+    the PNG writer), ahead of use: an empty one-inch figure is rendered to PNG bytes."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(1.0, 1.0), dpi=DPI)
     FigureCanvasAgg(fig)
-    fig.savefig(io.BytesIO(), format="png")
+    figure_bytes(fig, "png")
 
 
 def plot_workers(n_figures: int) -> int:
