@@ -114,17 +114,19 @@ def simulate_command(
     A diverging run stops with an error naming the time and the state; what was computed up to
     then is written all the same.
     """
-    from hydroarm.sim.scenario import load_scenario
-    from hydroarm.sim.simulate import SimulationError, simulate
+    from hydroarm.sim.simulate import SimulationError, simulate, warm_kernels
     from hydroarm.viz.plot_pool import PlotPool
 
-    sc = load_scenario(scenario, overrides=list(overrides))
-    out = out_dir if out_dir is not None else Path(sc.output.directory)
-    plots = sc.output.plots and not no_plots
-    # figure workers forked now: their matplotlib imports and empty figures overlap the run
-    figures = sc.output.figures
-    start = {"joints": sc.model.dof, "figures": figures, "duration": sc.duration}
-    with PlotPool.start(**start) if plots else PlotPool() as pool:
+    # Two processes from here on: a forked leader reads and validates the scenario file
+    # (pydantic), hands the Scenario over and prepares the empty figures (matplotlib), while
+    # this one loads the compiled kernels (Numba). This one imports pydantic only to report
+    # an invalid file.
+    with PlotPool.start_loading(scenario, overrides, plots=not no_plots) as pool:
+        warm_kernels()
+        sc = pool.scenario()
+        out = out_dir if out_dir is not None else Path(sc.output.directory)
+        plots = sc.output.plots and not no_plots
+        figures = sc.output.figures
         bar = _ProgressBar(f"simulating {sc.name}", enabled=not as_json)
         try:
             result = simulate(sc, progress=bar)

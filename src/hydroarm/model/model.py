@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from functools import cached_property
+from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
@@ -37,8 +38,36 @@ def _frozen(a, shape=None) -> np.ndarray:
     return out
 
 
+class _Picklable:
+    """Pickling of a frozen model part: its init fields (no caches: model.packed, derived),
+    read-only mappings as dicts; loading builds it again, arrays read-only and mappings
+    read-only as built (a Model crosses to another process: the simulate command's)."""
+
+    def __reduce__(self):
+        values, proxies = {}, []
+        for f in fields(self):  # type: ignore[arg-type]
+            if not f.init:
+                continue
+            v = getattr(self, f.name)
+            if isinstance(v, MappingProxyType):
+                v = dict(v)
+                proxies.append(f.name)
+            values[f.name] = v
+        return (_rebuild, (type(self), values, tuple(proxies)))
+
+
+def _rebuild(cls, values: dict, proxies: tuple[str, ...]):
+    """A pickled model part built again (_Picklable)."""
+    out = {}
+    for k, v in values.items():
+        if isinstance(v, np.ndarray):
+            v.setflags(write=False)
+        out[k] = MappingProxyType(v) if k in proxies else v
+    return cls(**out)
+
+
 @dataclass(frozen=True, eq=False)
-class DragModel:
+class DragModel(_Picklable):
     """Drag-coefficient model of a segment.
 
     ``kind`` is one of white (1991), cheng (2013), constant (``cd``) or table (``reynolds``,
@@ -65,7 +94,7 @@ class DragModel:
 
 
 @dataclass(frozen=True, eq=False)
-class Segment:
+class Segment(_Picklable):
     """A cylinder of the hydrodynamic geometry, in its link's frame (m).
 
     ``ca``/``ca_axial``: added-mass coefficients transverse/axial; ``method``: strip or lumped
@@ -136,7 +165,7 @@ def _replace(obj, **changes):
 
 
 @dataclass(frozen=True, eq=False)
-class Body:
+class Body(_Picklable):
     """Rigid and hydrodynamic data of a link or payload, in the link frame (SI).
 
     ``inertia`` is about the centre of mass ``com``, in link-frame axes, ordinary tensor
@@ -194,7 +223,7 @@ Payload = Body
 
 
 @dataclass(frozen=True, eq=False)
-class Joint:
+class Joint(_Picklable):
     """A joint: its type, placement (``A``, ``B`` of the module docstring), limits, friction
     and drive.
 
@@ -302,7 +331,7 @@ class PackedModel:
 
 
 @dataclass(frozen=True, eq=False)
-class Model:
+class Model(_Picklable):
     """A serial manipulator: n joints and n links, base and tool transforms, optional payload.
 
     ``base`` places DH frame 0 in the arm's mounting frame (the vehicle or world); ``tool``

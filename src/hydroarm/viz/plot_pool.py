@@ -9,6 +9,13 @@ and the Result) and they draw the figures, each taking the next one not yet take
 (sim_plots.draw_shared, as plot_result does), while this process goes on (writing the data
 files); ``wait()`` collects them. A figure that a failing or dead worker left undone is drawn
 here; where processes cannot be forked there is no leader and ``wait`` is ``result.plot``.
+
+``PlotPool.start_loading(scenario, overrides)`` (the simulate command) forks the leader before
+the scenario is even read: its first job is to read and validate the scenario file (pydantic)
+and send the Scenario back (pickled; ``scenario()`` collects it) while the calling process
+loads the compiled kernels (Numba), so that neither waits for the other's imports; then it
+prepares the figures as above. An invalid file, or a leader that died, makes ``scenario()``
+load the file here, which reports the error exactly as in one process.
 """
 
 from __future__ import annotations
@@ -71,6 +78,27 @@ def _leader(
         conn.close()
 
 
+def _load_then_lead(conn, scenario: str, overrides: list[str], plots: bool) -> None:
+    """The leader process with a first job: load the scenario (load_scenario(scenario,
+    overrides)), send it (None if it is invalid: the caller loads it again to report the
+    error), then, if ``plots`` and the scenario writes figures, lead (_leader)."""
+    try:
+        from hydroarm.sim.scenario import load_scenario
+
+        try:
+            sc = load_scenario(scenario, overrides=overrides)
+        except Exception:
+            sc = None
+        conn.send(sc)
+    except BaseException:
+        conn.close()
+        return
+    if sc is not None and plots and sc.output.plots:
+        _leader(conn, sc.model.dof, sc.output.figures, sc.duration)
+    else:
+        conn.close()
+
+
 class PlotPool:
     """Forked figure workers (see module docstring). Use as a context manager or call close."""
 
@@ -78,6 +106,7 @@ class PlotPool:
         self._leader = leader  # (process, connection) or None
         self._k = workers
         self._job = None  # (result, out, formats, names, sent)
+        self._loading = None  # start_loading's (scenario, overrides, plots)
 
     @classmethod
     def start(
@@ -104,6 +133,51 @@ class PlotPool:
         p.start()
         child.close()
         return cls((p, parent), k)
+
+    @classmethod
+    def start_loading(cls, scenario: str, overrides: Sequence[str] = (), plots: bool = True):
+        """Fork the leader with a first job: it loads the scenario ``scenario`` with
+        ``overrides`` (--set) while this process goes on (warming the compiled kernels), then
+        prepares the empty figures for it (if ``plots`` and its output.plots). Collect the
+        Scenario with ``scenario()``; where processes cannot be forked, that loads it here."""
+        import multiprocessing
+
+        pool = cls()
+        pool._loading = (scenario, list(overrides), plots)
+        if "fork" not in multiprocessing.get_all_start_methods():
+            return pool
+        ctx = multiprocessing.get_context("fork")
+        parent, child = ctx.Pipe()
+        p = ctx.Process(target=_load_then_lead, args=(child, *pool._loading), daemon=True)
+        p.start()
+        child.close()
+        pool._leader = (p, parent)
+        return pool
+
+    def scenario(self):
+        """The Scenario that start_loading's leader loaded (loaded here if it could not: an
+        invalid file raises its ScenarioError here). Afterwards the pool draws its figures as
+        one from start(joints=, figures=, duration=) does (no leader: they are drawn here)."""
+        from hydroarm.viz.sim_plots import figure_names, plot_workers
+
+        scenario, overrides, plots = self._loading
+        sc = None
+        if self._leader is not None:
+            p, conn = self._leader
+            try:
+                sc = conn.recv()
+            except (EOFError, OSError):
+                sc = None
+            if sc is None or not (plots and sc.output.plots):
+                conn.close()
+                p.join()
+                self._leader = None
+        if sc is None:
+            from hydroarm.sim.scenario import load_scenario
+
+            sc = load_scenario(scenario, overrides=overrides)
+        self._k = plot_workers(len(figure_names(sc.output.figures)))
+        return sc
 
     def submit(
         self, result: Result, directory, svg: bool = False, figures: Sequence[str] | None = None
