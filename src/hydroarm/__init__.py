@@ -5,6 +5,32 @@ simulation code, ``hydroarm.load_model`` the model files' code and pydantic); sy
 matplotlib and numba load when the code that needs them runs.
 """
 
+from typing import TYPE_CHECKING
+
+from hydroarm._lazy import lazy_attributes
+
+if TYPE_CHECKING:  # what static checkers and editors see; at run time, _EXPORTS on first use
+    from hydroarm import trajectory
+    from hydroarm.base_motion import (
+        BaseMotion,
+        ConstantAcceleration,
+        ConstantVelocity,
+        FixedBase,
+    )
+    from hydroarm.dynamics import (
+        coriolis_matrix,
+        forward_dynamics,
+        gravity_torque,
+        inverse_dynamics,
+        inverse_dynamics_details,
+        mass_matrix,
+    )
+    from hydroarm.errors import HydroarmError, ModelError
+    from hydroarm.hydro import Environment, HydroBreakdown, hydro_breakdown
+    from hydroarm.kinematics import com_positions, fk, jacobian, link_poses
+    from hydroarm.kinematics.ik import IKSolution, UnreachableError, ik
+    from hydroarm.model import Model, load_model
+
 __version__ = "0.1.0"
 
 #: public name -> the module that defines it; imported on first use (PEP 562), so that a
@@ -64,22 +90,7 @@ def simulate(scenario, progress=None):
     return _simulate(scenario, progress=progress)
 
 
-def __getattr__(name: str):
-    import importlib
-
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    elif name in _SUBPACKAGES:
-        value = importlib.import_module(f"hydroarm.{name}")
-    else:
-        raise AttributeError(f"module 'hydroarm' has no attribute {name!r}")
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
-
+__getattr__, __dir__ = lazy_attributes(__name__, _EXPORTS, _SUBPACKAGES)
 
 __all__ = [
     "BaseMotion",

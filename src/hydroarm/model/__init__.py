@@ -6,7 +6,7 @@ hydroarm.model.model only, not the file format's code (pydantic).
 
 from __future__ import annotations
 
-import importlib
+from hydroarm._lazy import lazy_attributes
 
 _EXPORTS = {
     "Body": "hydroarm.model.model",
@@ -25,13 +25,4 @@ _EXPORTS = {
 __all__ = list(_EXPORTS)
 
 
-def __getattr__(name: str):
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'hydroarm.model' has no attribute {name!r}")
-    value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_attributes(__name__, _EXPORTS)

@@ -6,7 +6,7 @@ Scenario's classes load without the scenario files' code (pydantic).
 
 from __future__ import annotations
 
-import importlib
+from hydroarm._lazy import lazy_attributes
 
 _EXPORTS = {
     "ControllerSpec": "hydroarm.sim.scenario",
@@ -20,13 +20,4 @@ _EXPORTS = {
 __all__ = list(_EXPORTS)
 
 
-def __getattr__(name: str):
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'hydroarm.sim' has no attribute {name!r}")
-    value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_attributes(__name__, _EXPORTS)

@@ -160,6 +160,8 @@ class PlotPool:
         one from start(joints=, figures=, duration=) does (no leader: they are drawn here)."""
         from hydroarm.viz.sim_plots import figure_names, plot_workers
 
+        if self._loading is None:
+            raise RuntimeError("PlotPool.scenario without start_loading")
         scenario, overrides, plots = self._loading
         sc = None
         if self._leader is not None:
