@@ -105,7 +105,7 @@ class PlotPool:
     def __init__(self, leader=None, workers: int = 0):
         self._leader = leader  # (process, connection) or None
         self._k = workers
-        self._job = None  # (result, out, formats, names, sent)
+        self._job = None  # (result, out, formats, names, plot keywords, sent)
         self._loading = None  # start_loading's (scenario, overrides, plots)
 
     @classmethod
@@ -193,28 +193,27 @@ class PlotPool:
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         formats = ("png", "svg") if svg else ("png",)
+        # the workers draw a Result's figures; a prescribed run's result draws its own
+        kw = {"figures": names} if type(result) is Result else None
         sent = False
-        if self._leader is not None and type(result) is Result:  # a prescribed run draws its own
+        if self._leader is not None and kw is not None:
             try:
                 self._leader[1].send((result, str(out), formats, names, self._k))
                 sent = True
             except Exception:
                 sent = False
-        self._job = (result, out, formats, names, sent)
+        self._job = (result, out, formats, names, kw, sent)
 
     def wait(self) -> list[Path]:
         """Wait for the submitted figures; draw here whatever the workers did not. Returns the
         paths, figure by figure, as Result.plot does."""
         if self._job is None:
             raise RuntimeError("PlotPool.wait before submit")
-        result, out, formats, names, sent = self._job
+        result, out, formats, names, kw, sent = self._job
         self._job = None
         if not sent:
             self.close()
-            from hydroarm.sim.result import Result
-
-            kw = {"figures": names} if type(result) is Result else {}  # a prescribed run's own
-            return result.plot(out, svg="svg" in formats, **kw)
+            return result.plot(out, svg="svg" in formats, **(kw or {}))
         from hydroarm.viz import sim_plots
 
         p, conn = self._leader
@@ -226,7 +225,7 @@ class PlotPool:
         self._leader = None
         jobs = sim_plots.figures(result, names=names)
         undone = [job for job in jobs if failed is None or job[0] in failed]
-        sim_plots._render(undone, out, formats)
+        sim_plots.render_jobs(undone, out, formats)
         return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]
 
     def close(self) -> None:

@@ -449,7 +449,9 @@ class Blanks:
         return ready.pop() if ready else _figure(rows, width)
 
 
-def _render(jobs: list[tuple[str, Callable[[], Any]]], out: Path, formats: Sequence[str]) -> None:
+def render_jobs(
+    jobs: list[tuple[str, Callable[[], Any]]], out: Path, formats: Sequence[str]
+) -> None:
     """Draw and write (atomically) each (stem, maker) of ``jobs`` in every format. (No
     fig.clear() afterwards: it costs 40 ms a figure, and the garbage collector frees the
     figure, which no pyplot registry holds.)"""
@@ -474,7 +476,7 @@ def _draw_claimed(jobs, out: Path, formats: Sequence[str], state, lock) -> None:
             if not todo:
                 return
             state[todo[0]] = 1
-        _render([jobs[todo[0]]], out, formats)
+        render_jobs([jobs[todo[0]]], out, formats)
         state[todo[0]] = 2
 
 
@@ -557,5 +559,5 @@ def plot_result(
     formats: Sequence[str] = ("png", "svg") if svg else ("png",)
     jobs = figures(r, names=names)
     k = plot_workers(len(jobs)) if workers is None else max(1, min(int(workers), len(jobs)))
-    _render([jobs[i] for i in draw_shared(jobs, out, formats, k)], out, formats)
+    render_jobs([jobs[i] for i in draw_shared(jobs, out, formats, k)], out, formats)
     return [out / f"{stem}.{fmt}" for stem, _ in jobs for fmt in formats]
