@@ -90,7 +90,7 @@ def simulate(scenario, progress=None):
     return _simulate(scenario, progress=progress)
 
 
-__getattr__, __dir__ = lazy_attributes(__name__, _EXPORTS, _SUBPACKAGES)
+__getattr__, __dir__ = lazy_attributes(globals(), _EXPORTS, _SUBPACKAGES)
 
 __all__ = [
     "BaseMotion",

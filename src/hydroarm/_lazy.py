@@ -10,11 +10,12 @@ from typing import Any
 
 
 def lazy_attributes(
-    package: str, exports: Mapping[str, str], subpackages: Sequence[str] = ()
+    namespace: dict[str, Any], exports: Mapping[str, str], subpackages: Sequence[str] = ()
 ) -> tuple[Callable[[str], Any], Callable[[], list[str]]]:
-    """(``__getattr__``, ``__dir__``) for ``package``: ``exports`` maps a public name to the
-    module that defines it, ``subpackages`` are modules of the package reachable as
-    attributes. A value is kept in the package's namespace once loaded."""
+    """(``__getattr__``, ``__dir__``) for the package whose globals are ``namespace``:
+    ``exports`` maps a public name to the module that defines it, ``subpackages`` are modules
+    of the package reachable as attributes. A value is kept in ``namespace`` once loaded."""
+    package = namespace["__name__"]
 
     def get_attribute(name: str) -> Any:
         if name in exports:
@@ -23,11 +24,10 @@ def lazy_attributes(
             value = importlib.import_module(f"{package}.{name}")
         else:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
-        vars(importlib.import_module(package))[name] = value
+        namespace[name] = value
         return value
 
     def names() -> list[str]:
-        own = vars(importlib.import_module(package))
-        return sorted(set(own) | set(exports) | set(subpackages))
+        return sorted(set(namespace) | set(exports) | set(subpackages))
 
     return get_attribute, names

@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from functools import cached_property
-from types import MappingProxyType
 from typing import Any, Literal
 
 import numpy as np
 
+from hydroarm.pickling import PickleByFields
 from hydroarm.spatial import combine_inertias, spatial_inertia
 
 JointType = Literal["revolute", "prismatic"]
@@ -38,36 +38,8 @@ def _frozen(a, shape=None) -> np.ndarray:
     return out
 
 
-class _Picklable:
-    """Pickling of a frozen model part: its init fields (no caches: model.packed, derived),
-    read-only mappings as dicts; loading builds it again, arrays read-only and mappings
-    read-only as built (a Model crosses to another process: the simulate command's)."""
-
-    def __reduce__(self):
-        values, proxies = {}, []
-        for f in fields(self):  # type: ignore[arg-type]
-            if not f.init:
-                continue
-            v = getattr(self, f.name)
-            if isinstance(v, MappingProxyType):
-                v = dict(v)
-                proxies.append(f.name)
-            values[f.name] = v
-        return (_rebuild, (type(self), values, tuple(proxies)))
-
-
-def _rebuild(cls, values: dict, proxies: tuple[str, ...]):
-    """A pickled model part built again (_Picklable)."""
-    out = {}
-    for k, v in values.items():
-        if isinstance(v, np.ndarray):
-            v.setflags(write=False)
-        out[k] = MappingProxyType(v) if k in proxies else v
-    return cls(**out)
-
-
 @dataclass(frozen=True, eq=False)
-class DragModel(_Picklable):
+class DragModel(PickleByFields):
     """Drag-coefficient model of a segment.
 
     ``kind`` is one of white (1991), cheng (2013), constant (``cd``) or table (``reynolds``,
@@ -94,7 +66,7 @@ class DragModel(_Picklable):
 
 
 @dataclass(frozen=True, eq=False)
-class Segment(_Picklable):
+class Segment(PickleByFields):
     """A cylinder of the hydrodynamic geometry, in its link's frame (m).
 
     ``ca``/``ca_axial``: added-mass coefficients transverse/axial; ``method``: strip or lumped
@@ -165,7 +137,7 @@ def _replace(obj, **changes):
 
 
 @dataclass(frozen=True, eq=False)
-class Body(_Picklable):
+class Body(PickleByFields):
     """Rigid and hydrodynamic data of a link or payload, in the link frame (SI).
 
     ``inertia`` is about the centre of mass ``com``, in link-frame axes, ordinary tensor
@@ -223,7 +195,7 @@ Payload = Body
 
 
 @dataclass(frozen=True, eq=False)
-class Joint(_Picklable):
+class Joint(PickleByFields):
     """A joint: its type, placement (``A``, ``B`` of the module docstring), limits, friction
     and drive.
 
@@ -331,7 +303,7 @@ class PackedModel:
 
 
 @dataclass(frozen=True, eq=False)
-class Model(_Picklable):
+class Model(PickleByFields):
     """A serial manipulator: n joints and n links, base and tool transforms, optional payload.
 
     ``base`` places DH frame 0 in the arm's mounting frame (the vehicle or world); ``tool``

@@ -30,6 +30,7 @@ import numpy as np
 
 from hydroarm.fileio import write_atomic, write_atomic_with
 from hydroarm.hydro.breakdown import EFFECTS
+from hydroarm.pickling import PickleByFields
 from hydroarm.validation import InputError
 
 JOINT_TYPES = ("revolute", "prismatic")
@@ -121,12 +122,8 @@ def _finite_stats(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rms, mx, row
 
 
-def _result_from_kwargs(kw: dict) -> Result:
-    return Result(**kw)
-
-
 @dataclass(frozen=True, kw_only=True, eq=False, repr=False)
-class Result:
+class Result(PickleByFields):
     """One simulation run; time along the first axis (T samples), n joints. Keyword-only.
 
     Arrays (stored as read-only float copies):
@@ -175,14 +172,6 @@ class Result:
     link_names: tuple[str, ...] = ()
     meta: dict[str, Any] = field(default_factory=dict)
     complete: bool = True
-
-    def __reduce__(self):
-        """Pickle as the constructor's keyword arguments (the read-only mappings as dicts), so
-        that a Result can be handed to another process; unpickling validates it again."""
-        kw = {f.name: getattr(self, f.name) for f in fields(self)}
-        kw["tau_effects"] = dict(self.tau_effects)
-        kw["energy"] = dict(self.energy)
-        return (_result_from_kwargs, (kw,))
 
     # -- validation ------------------------------------------------------------------------
 

@@ -47,11 +47,10 @@ def _leader(
     conn, joints: int | None, names: tuple[str, ...] | None, duration: float | None = None
 ) -> None:
     """The leader process: import the plotting code, prepare the empty figures ``names``
-    (default sim_plots.DEFAULT_FIGURES) for a run of ``joints`` joints lasting ``duration``
-    s (None: not known) until the job arrives,
-    wait for (result, out, formats, names, k), draw those figures with k − 1 forked siblings
-    (sim_plots.draw_shared) and report the stems of those left undone (None: it cannot tell,
-    all of them)."""
+    (default sim_plots.DEFAULT_FIGURES) for a run of ``joints`` joints lasting ``duration`` s
+    (None: not known) until the job arrives, wait for (result, out, formats, names, k), draw
+    those figures with k − 1 forked siblings (sim_plots.draw_shared) and report the stems of
+    those left undone (None: it cannot tell, all of them)."""
     failed: list[str] | None = None
     try:
         from hydroarm.viz import sim_plots
@@ -78,6 +77,28 @@ def _leader(
         conn.close()
 
 
+def _leads(sc, plots: bool) -> bool:
+    """Whether start_loading's leader goes on to draw the figures of the Scenario ``sc``."""
+    return plots and sc.output.plots
+
+
+def _fork_leader(target, *args):
+    """(process, this end of its pipe): ``target(conn, *args)`` in a forked daemon process;
+    None where processes cannot be forked."""
+    import multiprocessing
+
+    from hydroarm.viz.sim_plots import can_fork
+
+    if not can_fork():
+        return None
+    ctx = multiprocessing.get_context("fork")
+    parent, child = ctx.Pipe()
+    p = ctx.Process(target=target, args=(child, *args), daemon=True)
+    p.start()
+    child.close()
+    return p, parent
+
+
 def _load_then_lead(conn, scenario: str, overrides: list[str], plots: bool) -> None:
     """The leader process with a first job: load the scenario (load_scenario(scenario,
     overrides)), send it (None if it is invalid: the caller loads it again to report the
@@ -93,7 +114,7 @@ def _load_then_lead(conn, scenario: str, overrides: list[str], plots: bool) -> N
     except BaseException:
         conn.close()
         return
-    if sc is not None and plots and sc.output.plots:
+    if sc is not None and _leads(sc, plots):
         _leader(conn, sc.model.dof, sc.output.figures, sc.duration)
     else:
         conn.close()
@@ -119,20 +140,12 @@ class PlotPool:
         """Fork the leader of ``workers`` processes (default: plot_workers for the figures),
         preparing the empty figures ``figures`` (default sim_plots.DEFAULT_FIGURES) for a run
         of ``joints`` joints (None: none) lasting ``duration`` s (None: not known)."""
-        import multiprocessing
-
         from hydroarm.viz.sim_plots import figure_names, plot_workers
 
         names = figure_names(figures)
         k = plot_workers(len(names)) if workers is None else int(workers)
-        if k < 1 or "fork" not in multiprocessing.get_all_start_methods():
-            return cls()
-        ctx = multiprocessing.get_context("fork")
-        parent, child = ctx.Pipe()
-        p = ctx.Process(target=_leader, args=(child, joints, names, duration), daemon=True)
-        p.start()
-        child.close()
-        return cls((p, parent), k)
+        leader = _fork_leader(_leader, joints, names, duration) if k >= 1 else None
+        return cls(leader, k) if leader is not None else cls()
 
     @classmethod
     def start_loading(cls, scenario: str, overrides: Sequence[str] = (), plots: bool = True):
@@ -140,18 +153,9 @@ class PlotPool:
         ``overrides`` (--set) while this process goes on (warming the compiled kernels), then
         prepares the empty figures for it (if ``plots`` and its output.plots). Collect the
         Scenario with ``scenario()``; where processes cannot be forked, that loads it here."""
-        import multiprocessing
-
         pool = cls()
         pool._loading = (scenario, list(overrides), plots)
-        if "fork" not in multiprocessing.get_all_start_methods():
-            return pool
-        ctx = multiprocessing.get_context("fork")
-        parent, child = ctx.Pipe()
-        p = ctx.Process(target=_load_then_lead, args=(child, *pool._loading), daemon=True)
-        p.start()
-        child.close()
-        pool._leader = (p, parent)
+        pool._leader = _fork_leader(_load_then_lead, *pool._loading)
         return pool
 
     def scenario(self):
@@ -170,7 +174,7 @@ class PlotPool:
                 sc = conn.recv()
             except (EOFError, OSError):
                 sc = None
-            if sc is None or not (plots and sc.output.plots):
+            if sc is None or not _leads(sc, plots):
                 conn.close()
                 p.join()
                 self._leader = None

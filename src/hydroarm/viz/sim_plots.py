@@ -410,16 +410,22 @@ def blank_shapes(n: int, names: Sequence[str] | None = None) -> list[tuple[int, 
 AUTO_BINS = 9
 
 
+def _most_ticks(axis) -> int:
+    """The most ticks the auto locator gives ``axis``: its intervals, plus one, plus one beyond
+    each end."""
+    return min(max(axis.get_tick_space(), 1), AUTO_BINS) + 3
+
+
 def _make_ticks(axes: list, span: tuple[float, float] | None) -> None:
     """Create the tick objects that drawing ``axes`` will use (a fifth of a figure's drawing
     time is their creation; the ones not used are not drawn): on the time axis those of
     ``span`` (None: as many as it can take), on the value axes as many as fit."""
     for ax in axes:
-        locator = ax.xaxis.get_major_locator()
-        fit = min(max(ax.xaxis.get_tick_space(), 1), AUTO_BINS) + 3  # in range, one beyond each
-        nx = len(locator.tick_values(*span)) if span is not None else fit
-        ax.xaxis.get_major_ticks(nx)
-        ax.yaxis.get_major_ticks(min(max(ax.yaxis.get_tick_space(), 1), AUTO_BINS) + 3)
+        x = ax.xaxis
+        x.get_major_ticks(
+            len(x.get_major_locator().tick_values(*span)) if span is not None else _most_ticks(x)
+        )
+        ax.yaxis.get_major_ticks(_most_ticks(ax.yaxis))
 
 
 class Blanks:
@@ -527,12 +533,19 @@ def figure_modules() -> None:
     figure_bytes(fig, "png")
 
 
+def can_fork() -> bool:
+    """Whether this platform starts processes by fork (the figure workers need it)."""
+    import multiprocessing
+
+    return "fork" in multiprocessing.get_all_start_methods()
+
+
 def plot_workers(n_figures: int) -> int:
     """How many processes plot_result uses: one per available core, at most one per figure;
     1 where processes cannot be forked (then everything is drawn in this process)."""
     import os
 
-    if not hasattr(os, "fork"):
+    if not can_fork():
         return 1
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     return max(1, min(cores or 1, n_figures))
