@@ -152,3 +152,30 @@ def test_an_invalid_scenario_is_reported_in_one_line(tmp_path):
     assert str(want.value).splitlines()[0] in res.output
     assert "Traceback" not in res.output
     assert not tmp_path.exists() or not any(tmp_path.iterdir())
+
+
+def test_the_command_line_leaves_the_garbage_collector_frozen_at_exit():
+    # main() registers gc.freeze at exit, so the interpreter's last collection skips what the
+    # kernels loaded; a handler registered before main runs after it and sees the freeze
+    code = (
+        "import atexit, gc\n"
+        "atexit.register(lambda: print('frozen', gc.get_freeze_count() > 0))\n"
+        "from hydroarm.cli import main\n"
+        "main(['--version'])\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert p.stdout.splitlines()[-1] == "frozen True"
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_warm_kernels_leaves_the_garbage_collector_as_it_found_it(enabled):
+    import gc
+
+    from hydroarm.sim.simulate import warm_kernels
+
+    (gc.enable if enabled else gc.disable)()
+    try:
+        warm_kernels()
+        assert gc.isenabled() is enabled
+    finally:
+        gc.enable()

@@ -7,6 +7,8 @@ Import stays light: rich (tables) loads only when a command renders them.
 
 from __future__ import annotations
 
+import atexit
+import gc
 import sys
 from typing import NoReturn
 
@@ -37,5 +39,11 @@ __all__ = [
 
 def main(argv: list[str] | None = None) -> NoReturn:
     """Entry point of the ``hydroarm`` script and ``python -m hydroarm``: runs the command
-    line on ``argv`` (default: sys.argv[1:]) and exits with its status."""
+    line on ``argv`` (default: sys.argv[1:]) and exits with its status.
+
+    At exit the objects are frozen out of the garbage collector (gc.freeze): the interpreter's
+    last collection would otherwise walk everything the compiled kernels loaded, about 0.3 s
+    after a simulation, to free memory the process is giving back anyway. atexit handlers and
+    the teardown of modules still run; the command has closed its files by then."""
+    atexit.register(gc.freeze)
     sys.exit(cli.main(args=argv, prog_name=PROG, standalone_mode=False))

@@ -9,6 +9,7 @@ dynamics, τ by effect (hydro_breakdown) and the energy balance.
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 from collections.abc import Callable
@@ -120,11 +121,20 @@ def _noise(sc, rng, count: int) -> np.ndarray:
 def warm_kernels() -> None:
     """Load Numba and its registries of compiled code ahead of a run: a call of the loop's
     smallest cached kernel (≈ 1.4 s of CPU once per process; the simulate command does it
-    while a figure worker reads the scenario file)."""
-    from hydroarm.sim.loop_nb import stop_torque
+    while a figure worker reads the scenario file).
 
-    z = np.zeros(1)
-    stop_torque(z, z, z, z, 0.0, 0.0, np.zeros(1))
+    The garbage collector is paused meanwhile: Numba's registries are many long-lived objects,
+    and the collections their allocation triggers (≈ 0.2 s here) find nothing to free."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        from hydroarm.sim.loop_nb import stop_torque
+
+        z = np.zeros(1)
+        stop_torque(z, z, z, z, 0.0, 0.0, np.zeros(1))
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
