@@ -7,11 +7,18 @@ chunk's half steps) and stop cleanly. Fixed-step methods: classic RK4 (method 0)
 semi-implicit (symplectic) Euler, q̇ ← q̇ + dt q̈(q, q̇), q ← q + dt q̇ (method 1).
 
 Controllers (the controller's own model ``crows``/``chyd`` and base array ``CBASE``):
-0 none (τ = 0), 1 PD, 2 PD + G(q_m) (gravity and buoyancy of the controller's model),
-3 computed torque τ = RNEA_c(q_m, q̇_m, q̈_r + Kp e + Kd ė) (friction of the controller's
-model included). e = q_r − q_m with q_m the measured position (encoder quantisation to
-``enc_res`` rad, then additive noise), ė likewise with the measured velocity. Saturation clips
-τ to ±τ_max. Joint stops: beyond a limit, τ_stop = −k (q − q_lim) − d q̇ (d only while moving
+0 none (τ = 0), 1 PID τ = Kp e + Kd ė + Ki I + τ_ff, 2 the same + G(q_m) (gravity and
+buoyancy of the controller's model), 3 computed torque τ = RNEA_c(q_m, q̇_m, q̈_r + Kp e + Kd ė)
+(friction of the controller's model included). e = q_r − q_m with q_m the measured position
+(encoder quantisation to ``enc_res`` rad, then additive noise), ė likewise with the measured
+velocity; τ_ff the feed-forward row of REF (the fluid's, computed by the caller). Saturation
+clips τ to ±τ_max. The integral I = ∫ e dt (rad·s, ``integ``, carried between chunks) advances
+after each control instant by forward Euler over the control period T_c, with the anti-windup
+``anti_windup``: 0 none, I += T_c e; 1 conditional integration, the same except for a joint
+whose torque was clipped while e pushes it further out (e τ > 0); 2 back-calculation,
+I += T_c (e + kb (τ_clipped − τ)), kb = 1/(Ki T_t) per joint. Ki = 0 is PD exactly.
+
+Joint stops: beyond a limit, τ_stop = −k (q − q_lim) − d q̇ (d only while moving
 further out), added to the plant's torque at every stage.
 
 Status codes: 0 ran to k1; 1 non-finite state; 2 |q̇| above QD_BLOWUP.
@@ -72,6 +79,10 @@ def run_chunk(
     ctrl,
     kp,
     kd,
+    ki,
+    integ,
+    anti_windup,
+    kb,
     tau_max,
     saturate,
     enc_res,
@@ -87,11 +98,12 @@ def run_chunk(
     c0,
 ):
     """Advance steps k0 … k1-1 (module docstring). BASE/CBASE (2 (k1-k0) + 1, BASE_LEN) per
-    half step of the chunk (or 1 row: constant); REF (·, 3, n) q_r, q̇_r, q̈_r and NOISE (·, 2, n)
-    per control instant from control index c0 on; OUT_X (·, 2n), OUT_TAU, OUT_STOP (·, n) per
-    output sample (global output index); lim = [lo (n) | hi (n) | k | d]; EVENTS (m, 3)
-    [step, kind, joint], recorded when a joint enters a stop or saturation; flags (2, n) int
-    (in a stop, saturated) carried between chunks; tau_hold (n,) the held torque. Step k_stop
+    half step of the chunk (or 1 row: constant); REF (·, 4, n) q_r, q̇_r, q̈_r, τ_ff and NOISE
+    (·, 2, n) per control instant from control index c0 on; OUT_X (·, 2n), OUT_TAU, OUT_STOP
+    (·, n) per output sample (global output index); lim = [lo (n) | hi (n) | k | d]; EVENTS
+    (m, 3) [step, kind, joint], recorded when a joint enters a stop or saturation; flags (2, n)
+    int (in a stop, saturated) carried between chunks; tau_hold (n,) the held torque; integ (n,)
+    the PID integral, ki and kb (n,) its gains (module docstring). Step k_stop
     (the run's last instant) is controlled and sampled but not integrated. Returns (status,
     next step, n_events)."""
     n = rows.shape[0]
@@ -105,6 +117,7 @@ def run_chunk(
     zeros = np.zeros(n)
     cb = np.empty(CBASE.shape[1])
     tq = np.empty(n)
+    tu = np.empty(n)
     ts = np.empty(n)
     xs = np.empty(2 * n)
     k1s = np.empty(2 * n)
@@ -164,6 +177,7 @@ def run_chunk(
             else:
                 for i in range(n):
                     tau_hold[i] = kp[i] * (REF[cr, 0, i] - qm[i]) + kd[i] * (REF[cr, 1, i] - qdm[i])
+                    tau_hold[i] += ki[i] * integ[i] + REF[cr, 3, i]
                 if ctrl == 2:
                     # G(q_m): gravity (and buoyancy) only: no base motion, no current
                     for j in range(cb.shape[0]):
@@ -177,6 +191,8 @@ def run_chunk(
                     )
                     for i in range(n):
                         tau_hold[i] += tq[i]
+            for i in range(n):
+                tu[i] = tau_hold[i]
             if saturate:
                 for i in range(n):
                     sat = 0
@@ -192,6 +208,12 @@ def run_chunk(
                         EVENTS[n_events, 2] = i
                         n_events += 1
                     flags[1, i] = sat
+            if ctrl == 1 or ctrl == 2:
+                for i in range(n):
+                    e = REF[cr, 0, i] - qm[i]
+                    if anti_windup == 1 and flags[1, i] == 1 and e * tau_hold[i] > 0.0:
+                        continue
+                    integ[i] += control_every * dt * (e + kb[i] * (tau_hold[i] - tu[i]))
         # --- output sample at t_k (state, held torque, stop torque)
         if enforce:
             stop_torque(q, qd, lo, hi, ks, ds, ts)

@@ -39,6 +39,7 @@ from hydroarm.model.loader import load_model
 from hydroarm.model.model import Model
 from hydroarm.sim.builtin import builtin_names, builtin_path
 from hydroarm.sim.scenario_schema import (
+    INTEGRAL_TYPES,
     MAX_SAMPLES,
     MAX_STEPS,
     TRAJECTORY_TYPES,
@@ -784,6 +785,14 @@ class _Builder:
             else:
                 self._length(v, f"controller.{k}")
                 gains[k] = [float(x) for x in v]
+        gains["ki"] = self._integral_gains(c)
+        feedforward = list(dict.fromkeys(c.feedforward))
+        if feedforward and c.type in ("computed_torque", "none"):
+            self.P.add(
+                "controller.feedforward",
+                f"a {c.type!r} controller adds no feed-forward (it is for the pd and pid types; "
+                "computed torque already uses its whole model)",
+            )
         rate = c.rate_hz if c.rate_hz is not None else 1.0 / dt
         self._every(rate, dt, "controller.rate_hz", "control")
 
@@ -807,6 +816,9 @@ class _Builder:
             "type": c.type,
             "kp": gains["kp"],
             "kd": gains["kd"],
+            "ki": gains["ki"],
+            "anti_windup": c.anti_windup,
+            "feedforward": feedforward,
             "rate_hz": rate,
             "model": cmodel_ref,
             "environment": cenv_data,
@@ -818,13 +830,14 @@ class _Builder:
         }
         if len(self.P.lines) != failed or cmodel is None:
             return None, data
-        kp, kd = np.array(gains["kp"]), np.array(gains["kd"])
-        for a in (kp, kd):
+        kp, kd, ki = (np.array(gains[k]) for k in ("kp", "kd", "ki"))
+        for a in (kp, kd, ki):
             a.setflags(write=False)
         spec = ControllerSpec(
             kind=c.type,
             kp=kp,
             kd=kd,
+            ki=ki,
             rate_hz=float(rate),
             model=cmodel,
             environment=cenv,
@@ -833,8 +846,31 @@ class _Builder:
             noise_q=float(c.noise_q),
             noise_qd=float(c.noise_qd),
             seed=int(c.seed),
+            anti_windup=c.anti_windup,
+            feedforward=tuple(feedforward),
         )
         return spec, data
+
+    def _integral_gains(self, c: ControllerTable) -> list[float]:
+        """``controller.ki``: required by the pid types (one gain per joint), an error for the
+        others (a gain that would silently do nothing)."""
+        if c.type not in INTEGRAL_TYPES:
+            if c.ki is not None:
+                self.P.add(
+                    "controller.ki",
+                    f"a {c.type!r} controller has no integral term; use type = "
+                    f"{'pid_gravity' if c.type == 'pd_gravity' else 'pid'!r} for one",
+                )
+            return [0.0] * self.n
+        if c.ki is None:
+            self.P.add(
+                "controller.ki",
+                f"missing required key: a {c.type!r} controller needs {self.n} integral gains "
+                "(one per joint, N·m/(rad·s))",
+            )
+            return [0.0] * self.n
+        self._length(c.ki, "controller.ki")
+        return [float(x) for x in c.ki]
 
     # -------------------------------------------------------------- output
     def _output(

@@ -51,7 +51,15 @@ NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$"
 
 INTEGRATORS = ("rk4", "euler", "adaptive")
 BASE_TYPES = ("fixed", "constant_velocity", "constant_acceleration")
-CONTROLLER_TYPES = ("pd", "pd_gravity", "computed_torque", "none")
+CONTROLLER_TYPES = ("pd", "pd_gravity", "pid", "pid_gravity", "computed_torque", "none")
+#: the controller types with an integral term (``ki``)
+INTEGRAL_TYPES = ("pid", "pid_gravity")
+#: anti-windup of the integral at the effort limits (docs/simulation.md#pid)
+ANTI_WINDUP = ("back_calculation", "conditional", "none")
+#: what the PD and PID laws may add of the controller's model: "gravity" (weight and buoyancy at
+#: the measured position, as the ``_gravity`` types) and "fluid" (the hydrodynamic torque at the
+#: reference motion)
+FEEDFORWARD_TERMS = ("gravity", "fluid")
 #: "simulate": integrate the arm under its controller; "prescribed": the joint and base motion
 #: are given and inverse dynamics gives the torques (ADAMS' kinematic analysis).
 MODES = ("simulate", "prescribed")
@@ -255,9 +263,12 @@ TRAJECTORY_TYPES: dict[str, type[_TrajectoryTable]] = {
 class ControllerTable(StrictModel):
     """The joint controller: law, gains, rate, what it believes, its sensors."""
 
-    type: Literal["pd", "pd_gravity", "computed_torque", "none"]
+    type: Literal["pd", "pd_gravity", "pid", "pid_gravity", "computed_torque", "none"]
     kp: NonNegativeVector | None = None
     kd: NonNegativeVector | None = None
+    ki: NonNegativeVector | None = None
+    anti_windup: Literal[ANTI_WINDUP] = "back_calculation"  # type: ignore[valid-type]
+    feedforward: Annotated[list[Literal[FEEDFORWARD_TERMS]], Field(max_length=2)] = []  # type: ignore[valid-type]
     rate_hz: Positive | None = None
     model: Annotated[StrictStr, Field(min_length=1)] = "plant"
     environment: Any = "plant"  # "plant", "vacuum", a preset name or a table: checked later

@@ -29,18 +29,24 @@ if TYPE_CHECKING:
 class ControllerSpec:
     """The controller, resolved.
 
-    ``kind`` "pd" | "pd_gravity" | "computed_torque" | "none"; ``kp`` (n,) N·m/rad and ``kd``
-    (n,) N·m·s/rad (for "computed_torque" the outer-loop gains, 1/s² and 1/s; zeros for
-    "none"); ``rate_hz`` the control rate (Hz, zero-order hold); ``model`` and ``environment``
-    what the controller believes (the plant's own objects when the file says "plant";
-    environment None = vacuum); ``saturate`` clip τ to the plant's effort limits;
-    ``encoder_counts_per_rev`` (0 = ideal); ``noise_q`` (rad) and ``noise_qd`` (rad/s)
-    standard deviations of the measurement noise; ``seed`` of its random generator.
+    ``kind`` "pd" | "pd_gravity" | "pid" | "pid_gravity" | "computed_torque" | "none"; ``kp``
+    (n,) N·m/rad and ``kd`` (n,) N·m·s/rad (for "computed_torque" the outer-loop gains, 1/s²
+    and 1/s; zeros for "none"); ``ki`` (n,) N·m/(rad·s), the integral gains (zeros but for
+    "pid" and "pid_gravity"); ``anti_windup`` of the integral at the effort limits:
+    "back_calculation" (default), "conditional" (integration) or "none"; ``feedforward`` what
+    the PD/PID law adds of the controller's model: "gravity" (weight and buoyancy at the
+    measured position, implied by the ``_gravity`` kinds) and "fluid" (the hydrodynamic torque
+    at the reference motion); ``rate_hz`` the control rate (Hz, zero-order hold); ``model``
+    and ``environment`` what the controller believes (the plant's own objects when the file
+    says "plant"; environment None = vacuum); ``saturate`` clip τ to the plant's effort
+    limits; ``encoder_counts_per_rev`` (0 = ideal); ``noise_q`` (rad) and ``noise_qd``
+    (rad/s) standard deviations of the measurement noise; ``seed`` of its random generator.
     """
 
     kind: str
     kp: np.ndarray
     kd: np.ndarray
+    ki: np.ndarray
     rate_hz: float
     model: Model
     environment: Environment | None
@@ -49,6 +55,13 @@ class ControllerSpec:
     noise_q: float
     noise_qd: float
     seed: int
+    anti_windup: str = "back_calculation"
+    feedforward: tuple[str, ...] = ()
+
+    @property
+    def gravity_compensation(self) -> bool:
+        """Whether the law adds the weight and buoyancy of its model, ĝ(q_m) − b̂(q_m)."""
+        return self.kind in ("pd_gravity", "pid_gravity") or "gravity" in self.feedforward
 
     def __eq__(self, other) -> bool:
         if not isinstance(other, ControllerSpec):
@@ -56,10 +69,11 @@ class ControllerSpec:
         return (
             (self.kind, self.rate_hz, self.saturate, self.encoder_counts_per_rev)
             == (other.kind, other.rate_hz, other.saturate, other.encoder_counts_per_rev)
-            and (self.noise_q, self.noise_qd, self.seed)
-            == (other.noise_q, other.noise_qd, other.seed)
+            and (self.noise_q, self.noise_qd, self.seed, self.anti_windup, self.feedforward)
+            == (other.noise_q, other.noise_qd, other.seed, other.anti_windup, other.feedforward)
             and np.array_equal(self.kp, other.kp)
             and np.array_equal(self.kd, other.kd)
+            and np.array_equal(self.ki, other.ki)
             and self.model == other.model
             and self.environment == other.environment
         )

@@ -20,7 +20,20 @@ import numpy as np
 from hydroarm.errors import DivergenceError, NumericalError, ScenarioError
 from hydroarm.model.model import PRISMATIC
 
-CONTROLLERS = {"none": 0, "pd": 1, "pd_gravity": 2, "computed_torque": 3}
+#: the compiled loop's controller codes: 1 the PD/PID law, 2 the same plus ĝ(q_m) − b̂(q_m)
+CONTROLLERS = {
+    "none": 0,
+    "pd": 1,
+    "pd_gravity": 2,
+    "pid": 1,
+    "pid_gravity": 2,
+    "computed_torque": 3,
+}
+#: what ``feedforward = ["fluid"]`` adds: these effects of hydro_breakdown (the hydrodynamic
+#: torque; buoyancy is the "gravity" compensation's)
+#: the compiled loop's codes of the anti-windup modes
+ANTI_WINDUP = {"none": 0, "conditional": 1, "back_calculation": 2}
+FLUID_FEEDFORWARD = ("added_mass", "added_mass_coriolis", "drag", "fluid_acceleration")
 MAX_EVENTS = 1000
 #: steps per compiled chunk (rounded to whole control and output periods)
 CHUNK_STEPS = 20_000
@@ -41,6 +54,9 @@ class _Prepared:
     ctrl: int
     kp: np.ndarray
     kd: np.ndarray
+    ki: np.ndarray
+    anti_windup: int
+    kb: np.ndarray
     tau_max: np.ndarray
     saturate: bool
     enc_res: np.ndarray
@@ -78,15 +94,40 @@ def prepare(sc) -> _Prepared:
         hyd=hyd,
         crows=crows,
         chyd=chyd,
-        ctrl=CONTROLLERS[sc.controller.kind],
+        ctrl=_control_code(sc.controller),
         kp=np.array(sc.controller.kp, dtype=float),  # a writable copy: one kernel signature
         kd=np.array(sc.controller.kd, dtype=float),
+        ki=np.array(sc.controller.ki, dtype=float),
+        anti_windup=ANTI_WINDUP[sc.controller.anti_windup],
+        kb=back_calculation_gains(sc.controller, sc.control_every * sc.dt),
         tau_max=np.asarray(P.tau_max, dtype=float),
         saturate=bool(sc.controller.saturate),
         enc_res=np.ascontiguousarray(enc, dtype=float),
         lim=np.ascontiguousarray(lim, dtype=float),
         enforce=bool(sc.limits.enforce),
     )
+
+
+def back_calculation_gains(c, period: float) -> np.ndarray:
+    """(n,) the back-calculation gains 1/(Ki T_t) of controller ``c`` (rad/(N·m·s); zeros
+    for the other anti-windup modes and where Ki = 0): the tracking time
+    T_t = √(T_i T_d) = √(Kd/Ki) (Åström and Hägglund's rule), T_i = Kp/Ki without a
+    derivative gain, and at least the control ``period`` (s) so that the discrete update
+    I ← I + T_c (e + (τ_sat − τ)/(Ki T_t)) never overshoots its own correction."""
+    ki = np.asarray(c.ki, dtype=float)
+    if c.anti_windup != "back_calculation":
+        return np.zeros_like(ki)
+    kp, kd = np.asarray(c.kp, dtype=float), np.asarray(c.kd, dtype=float)
+    safe = np.where(ki > 0.0, ki, 1.0)
+    tracking = np.maximum(np.where(kd > 0.0, np.sqrt(kd / safe), kp / safe), period)
+    return np.where(ki > 0.0, 1.0 / (safe * tracking), 0.0)
+
+
+def _control_code(c) -> int:
+    """The compiled loop's code of controller ``c`` (CONTROLLERS; 2 for the PD/PID law with the
+    gravity feed-forward)."""
+    code = CONTROLLERS[c.kind]
+    return 2 if code == 1 and c.gravity_compensation else code
 
 
 def _base_rows(sc, env, k0: int, k1: int) -> np.ndarray:
@@ -104,10 +145,28 @@ def _base_rows(sc, env, k0: int, k1: int) -> np.ndarray:
 
 
 def _reference(sc, c0: int, c1: int) -> np.ndarray:
-    """(c1 - c0, 3, n): q_r, q̇_r, q̈_r at control instants c0 … c1-1."""
+    """(c1 - c0, 4, n): q_r, q̇_r, q̈_r and the fluid feed-forward τ_ff at control instants
+    c0 … c1-1."""
     tc = np.arange(c0, c1) * sc.control_every * sc.dt
     s = sc.trajectory.sample(tc)
-    return np.ascontiguousarray(np.stack([s.q, s.qd, s.qdd], axis=1))
+    ff = fluid_feedforward(sc, tc, s.q, s.qd, s.qdd)
+    return np.ascontiguousarray(np.stack([s.q, s.qd, s.qdd, ff], axis=1))
+
+
+def fluid_feedforward(sc, t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray):
+    """(T, n) the controller's feed-forward of the fluid at the reference motion q, q̇, q̈
+    (T, n) at times t (T,): with ``feedforward = ["fluid"]``, the hydrodynamic torque of the
+    controller's model in its environment on the scenario's base (hydro_breakdown's
+    FLUID_FEEDFORWARD effects: the drag in the current, added mass and its Coriolis and Munk
+    terms, the flow's acceleration), else zeros."""
+    c = sc.controller
+    env = c.environment
+    if "fluid" not in c.feedforward or env is None or not env.density:
+        return np.zeros_like(q)
+    from hydroarm.hydro.breakdown import hydro_breakdown
+
+    parts = hydro_breakdown(c.model, q, qd, qdd, env, base=sc.base, t=t, friction=False)
+    return sum(getattr(parts, name) for name in FLUID_FEEDFORWARD)
 
 
 def _noise(sc, rng, count: int) -> np.ndarray:
@@ -155,6 +214,7 @@ def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
     flags = np.zeros((2, n), dtype=np.int64)
     x = np.concatenate([sc.q0, sc.qd0]).astype(float)
     tau_hold = np.zeros(n)
+    integral = np.zeros(n)  # ∫ e dt of the PID law (rad·s), carried between chunks
     rng = np.random.default_rng(sc.controller.seed)
     n_events = 0
     status, k = 0, 0
@@ -169,8 +229,9 @@ def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
         NOISE = _noise(sc, rng, c1 - c0)
         status, k_next, n_events = run_chunk(
             p.rows, p.hyd, p.crows, p.chyd, x, tau_hold, k, k1, float(sc.dt), method, ce, oe,
-            BASE, CBASE, REF, NOISE, p.ctrl, p.kp, p.kd, p.tau_max, p.saturate, p.enc_res,
-            p.lim, p.enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS, n_events, flags, steps, c0,
+            BASE, CBASE, REF, NOISE, p.ctrl, p.kp, p.kd, p.ki, integral, p.anti_windup, p.kb,
+            p.tau_max, p.saturate, p.enc_res, p.lim, p.enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS,
+            n_events, flags, steps, c0,
         )  # fmt: skip
         if status != 0 or k_next >= steps:
             k = k_next
@@ -186,9 +247,12 @@ def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
     return t, OUT_X[:m], OUT_TAU[:m], OUT_STOP[:m], EVENTS[:n_events], status, k, x.copy()
 
 
-def _controller_torque(sc, q: np.ndarray, qd: np.ndarray, ref, noise, t: float) -> np.ndarray:
+def _controller_torque(
+    sc, q: np.ndarray, qd: np.ndarray, ref, noise, t: float, integral: np.ndarray
+) -> np.ndarray:
     """The controller's (saturated) torque at one control instant (adaptive path; the same law
-    as the compiled loop)."""
+    as the compiled loop). ``ref`` (4, n) as _reference's rows; ``integral`` (n,) the PID
+    law's ∫ e dt, advanced here by one control period (conditional integration)."""
     from hydroarm.dynamics.api import gravity_torque, inverse_dynamics
 
     c = sc.controller
@@ -210,13 +274,22 @@ def _controller_torque(sc, q: np.ndarray, qd: np.ndarray, ref, noise, t: float) 
         tau = inverse_dynamics(c.model, qm, qdm, acc, env=c.environment, base=sc.base, t=t)
     else:
         tau = kp * e + kd * ed
-        if c.kind == "pd_gravity":
+        tau += np.asarray(c.ki, float) * integral + ref[3]
+        if c.gravity_compensation:
             from hydroarm.base_motion import FixedBase
 
             pose = sc.base.state(t).pose
             tau = tau + gravity_torque(c.model, qm, env=c.environment, base=FixedBase(pose))
+    unclipped = tau
+    saturated = np.zeros(q.shape, dtype=bool)
     if c.saturate:
+        saturated = np.abs(tau) > P.tau_max
         tau = np.clip(tau, -P.tau_max, P.tau_max)
+    if c.kind not in ("none", "computed_torque"):
+        period = sc.control_every * sc.dt
+        kb = back_calculation_gains(c, period)
+        hold = saturated & (e * tau > 0.0) & (c.anti_windup == "conditional")
+        integral += np.where(hold, 0.0, period * (e + kb * (tau - unclipped)))
     return tau
 
 
@@ -251,11 +324,12 @@ def run_adaptive(sc, progress: Callable[[float], None] | None = None):
     status = 0
     k = 0
     tau = np.zeros(n)
+    integral = np.zeros(n)
     while k <= steps:
         t = k * dt
         if k % ce == 0:
             ref = _reference(sc, k // ce, k // ce + 1)[0]
-            tau = _controller_torque(sc, x[:n], x[n:], ref, _noise(sc, rng, 1)[0], t)
+            tau = _controller_torque(sc, x[:n], x[n:], ref, _noise(sc, rng, 1)[0], t, integral)
         if k % oe == 0:
             OUT_X[k // oe] = x
             OUT_TAU[k // oe] = tau
