@@ -196,7 +196,12 @@ def test_minimal_file_gets_the_documented_defaults(tmp_path):
     assert sc.limits == LimitSpec(True, 1e4, 50.0)
     assert sc.output == OutputSpec(100.0, True, False, "hydroarm-out/my_run")
     assert sc.data["environment"] == {"preset": "vacuum"}
-    assert sc.data["trajectory"] == {"type": "hold", "q": [0.0, 0.0, 0.0], "scale_to_limits": False}
+    assert sc.data["trajectory"] == {
+        "type": "hold",
+        "q": [0.0, 0.0, 0.0],
+        "scale_to_limits": False,
+        "scale_to_effort": False,
+    }
 
 
 def test_default_output_rate_is_the_whole_step_count_nearest_100_hz(tmp_path):

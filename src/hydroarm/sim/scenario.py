@@ -62,6 +62,7 @@ from hydroarm.trajectory import (
     TrajectoryError,
     cubic,
     quintic,
+    scale_to_effort,
     scale_to_limits,
     trapezoidal,
     via_points,
@@ -333,7 +334,9 @@ class _Builder:
         base, base_data = self._base(spec.base)
         initial_q = self._vector(spec.initial, "q", "initial")
         initial_qd = self._vector(spec.initial, "qd", "initial", angles=False)
-        traj, traj_data = self._trajectory(traj_spec, spec.duration, initial_q, initial_qd)
+        traj, traj_data = self._trajectory(
+            traj_spec, spec.duration, initial_q, initial_qd, env, base
+        )
         steps = self._steps(spec.duration, spec.dt)
         ctrl, ctrl_data = self._controller(spec.controller, spec.dt, model, env)
         name = spec.name if spec.name is not None else self.default_name
@@ -620,8 +623,12 @@ class _Builder:
         duration: float,
         initial_q: list[float] | None,
         initial_qd: list[float] | None = None,
+        env: Environment | None = None,
+        base: BaseMotion | None = None,
     ) -> tuple[PiecewisePolynomial | None, dict]:
-        """(trajectory, its table for ``data``, every default filled in, angles in rad)."""
+        """(trajectory, its table for ``data``, every default filled in, angles in rad); with
+        ``scale_to_effort`` stretched so that its required torque in ``env`` on ``base`` (the
+        plant's) is within the model's effort limits."""
         data: dict[str, Any] = {"type": t.type}
         vec = self._vector
         n = self.n
@@ -682,10 +689,17 @@ class _Builder:
                     traj = Hold(q, duration)
             if traj is not None and t.scale_to_limits:
                 traj = scale_to_limits(traj, self.model)
+            if traj is not None and t.scale_to_effort and base is not None:
+                try:
+                    traj = scale_to_effort(traj, self.model, env, base)
+                except TrajectoryError as e:
+                    self.P.add("trajectory.scale_to_effort", str(e))
+                    traj = None
         except TrajectoryError as e:
             self.P.add("trajectory", str(e))
             traj = None
         data["scale_to_limits"] = t.scale_to_limits
+        data["scale_to_effort"] = t.scale_to_effort
         return traj, data
 
     def _via_points(self, t: Any, data: dict) -> PiecewisePolynomial | None:
@@ -816,7 +830,7 @@ class _Builder:
             "type": c.type,
             "kp": gains["kp"],
             "kd": gains["kd"],
-            "ki": gains["ki"],
+            **({"ki": gains["ki"]} if c.type in INTEGRAL_TYPES else {}),
             "anti_windup": c.anti_windup,
             "feedforward": feedforward,
             "rate_hz": rate,

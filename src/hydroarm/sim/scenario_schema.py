@@ -144,6 +144,7 @@ class BaseTable(StrictModel):
 # ---------------------------------------------------------------------------- trajectory
 class _TrajectoryTable(StrictModel):
     scale_to_limits: StrictBool = False
+    scale_to_effort: StrictBool = False
 
 
 class PaperTrajectory(_TrajectoryTable):

@@ -6,9 +6,12 @@ from hydroarm.trajectory.cartesian import CartesianLine, cartesian_line
 from hydroarm.trajectory.polynomial import Cubic, Quintic, cubic, quintic
 from hydroarm.trajectory.scaling import (
     ScaledTrajectory,
+    effort_scale_factor,
     peak_acceleration,
     peak_velocity,
     peaks,
+    required_torque,
+    scale_to_effort,
     scale_to_limits,
     time_scale_factor,
 )
@@ -27,10 +30,13 @@ __all__ = [
     "Trapezoid",
     "ViaPoints",
     "cubic",
+    "effort_scale_factor",
     "peak_acceleration",
     "peak_velocity",
     "peaks",
     "quintic",
+    "required_torque",
+    "scale_to_effort",
     "scale_to_limits",
     "time_scale_factor",
     "trapezoidal",
