@@ -42,7 +42,7 @@ def test_scaled_torque_is_within_the_limits_and_the_stretch_is_minimal(seed, cur
     traj = cubic(Q0, QF, 0.5)
     with pytest.warns(ReynoldsRangeWarning):
         _, fast = required_torque(traj, seed, 1.0, current)
-    assert np.abs(fast).max(axis=0)[1] > 200.0
+    np.testing.assert_allclose(np.abs(fast).max(axis=0), [70.80, 222.80, 61.45], atol=0.005)
     s = effort_scale_factor(traj, seed, current)
     assert s == pytest.approx(2.36389, rel=1e-5)
     out = scale_to_effort(traj, seed, current)
@@ -55,13 +55,18 @@ def test_scaled_torque_is_within_the_limits_and_the_stretch_is_minimal(seed, cur
     peak = np.abs(tau).max(axis=0)
     assert np.all(peak <= LIMITS * (1 + 1e-9))
     assert peak[1] == pytest.approx(40.0, rel=1e-6)  # the shoulder is the binding joint
+    np.testing.assert_allclose(peak, [7.973, 40.000, 10.657], atol=5e-4)
     # ... and between them
     dense = out.sample(np.linspace(0.0, out.duration, 4001))
     tau = hydroarm.inverse_dynamics(seed, dense.q, dense.qd, dense.qdd, env=current)
     assert np.all(np.abs(tau).max(axis=0) <= LIMITS * 1.001)
     # minimal: 1 % less stretch is beyond the shoulder's limit
     _, slower = required_torque(traj, seed, 0.99 * s, current)
-    assert np.abs(slower).max(axis=0)[1] > 40.0
+    assert np.abs(slower).max(axis=0)[1] == pytest.approx(40.78, abs=0.005)
+    # the bound is the motion's, not the static torque's (at most 2.95 N·m)
+    zero = np.zeros_like(smp.q)
+    static = hydroarm.inverse_dynamics(seed, smp.q, zero, zero, env=current)
+    assert np.abs(static).max() == pytest.approx(2.954, abs=5e-4)
 
 
 def test_the_stretch_of_a_cubic_scales_with_its_duration(seed, current):
