@@ -5,13 +5,16 @@ and the compiled loop and the adaptive path running the same law."""
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 
 import hydroarm
+from hydroarm.cli import cli
 from hydroarm.errors import ScenarioError
 from hydroarm.sim.simulate import back_calculation_gains, fluid_feedforward, simulate
 
@@ -212,3 +215,27 @@ def test_bad_controller_keys(overrides, key, text):
     assert f"{key}" in msg and text in msg, msg
     if any(o.startswith(key + "=") for o in overrides):
         assert "(from --set " + key in msg
+
+
+def test_pd_and_pid_runs_share_one_loop_signature():
+    """The new arguments have the same types for every controller: one compiled loop."""
+    from hydroarm.sim.loop_nb import run_chunk
+
+    run(HOLD, ["duration=0.01"])
+    run(HOLD, PID, ["duration=0.01", "controller.anti_windup=none"])
+    run(HOLD, ["duration=0.01", "controller.type=none"])
+    assert len(run_chunk.signatures) == 1
+
+
+def test_cli_simulate_takes_the_pid_keys_by_set(tmp_path):
+    args = ["simulate", "--out", str(tmp_path), "--no-plots", "--json"]
+    for item in PID + CURRENT + ["duration=0.2", "controller.feedforward=['fluid']"]:
+        args += ["--set", item]
+    r = CliRunner().invoke(cli, args)
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.output)
+    assert doc["summary"]["complete"]
+    assert (tmp_path / "summary.json").exists()
+    bad = CliRunner().invoke(cli, ["simulate", "--set", "controller.ki=[1,2,3]", "--no-plots"])
+    assert bad.exit_code != 0
+    assert "controller.ki" in bad.output and "pid_gravity" in bad.output
