@@ -29,10 +29,10 @@ CONTROLLERS = {
     "pid_gravity": 2,
     "computed_torque": 3,
 }
-#: what ``feedforward = ["fluid"]`` adds: these effects of hydro_breakdown (the hydrodynamic
-#: torque; buoyancy is the "gravity" compensation's)
 #: the compiled loop's codes of the anti-windup modes
 ANTI_WINDUP = {"none": 0, "conditional": 1, "back_calculation": 2}
+#: what ``feedforward = ["fluid"]`` adds: these effects of hydro_breakdown (the hydrodynamic
+#: torque; buoyancy is the "gravity" compensation's)
 FLUID_FEEDFORWARD = ("added_mass", "added_mass_coriolis", "drag", "fluid_acceleration")
 MAX_EVENTS = 1000
 #: steps per compiled chunk (rounded to whole control and output periods)
@@ -252,7 +252,7 @@ def _controller_torque(
 ) -> np.ndarray:
     """The controller's (saturated) torque at one control instant (adaptive path; the same law
     as the compiled loop). ``ref`` (4, n) as _reference's rows; ``integral`` (n,) the PID
-    law's ∫ e dt, advanced here by one control period (conditional integration)."""
+    law's ∫ e dt, advanced here by one control period (with the controller's anti-windup)."""
     from hydroarm.dynamics.api import gravity_torque, inverse_dynamics
 
     c = sc.controller
