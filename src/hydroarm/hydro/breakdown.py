@@ -76,6 +76,28 @@ class HydroBreakdown:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
+@dataclass(frozen=True)
+class FluidPower:
+    """The fluid's power on the arm (W), () or (N,), split for the energy balance
+    (docs/simulation.md, "The energy balance"):
+
+    - ``dissipation``: what drag dissipates in the flow relative to the water, Σ −F·w over the
+      strips (F the strip's drag, w its velocity relative to the local water); ≥ 0 strip by
+      strip, the same in any frame;
+    - ``flow``: the power the moving water puts into the arm: drag's share Σ F·u_f (u_f the
+      local water velocity), the fluid acceleration's (Froude-Krylov and the added mass of
+      the accelerating water), and the added-mass velocity terms' [0; u × ω]ᵀ M_A [0; u] per
+      link (with ``munk_moment`` off also the power of the Munk couples taken out, which is
+      not zero in still water). Zero in still water.
+
+    With the breakdown's torques, q̇·(τ_drag + τ_added_mass_coriolis + τ_fluid_acceleration) =
+    dissipation − flow on a fixed base; the rest of the fluid's work is stored (the fluid
+    kinetic energy ½ q̇ᵀ M_A q̇, the buoyancy's potential)."""
+
+    dissipation: np.ndarray
+    flow: np.ndarray
+
+
 def _crf(v: np.ndarray, f: np.ndarray) -> np.ndarray:
     """v ×* f for (..., 6) arrays, [ω; v] ×* [n; f] = [ω×n + v×f; ω×f]."""
     w, u = v[..., :3], v[..., 3:]
@@ -103,15 +125,40 @@ def project(model: Model, F: np.ndarray, T: np.ndarray, f: np.ndarray) -> np.nda
     return np.where(model.packed.joint_type == PRISMATIC, lin, rot)
 
 
-def drag_wrenches(model: Model, hyd, V: np.ndarray, U: np.ndarray) -> np.ndarray:
-    """Strip-theory drag wrenches (N, n, 6) on the links (link coordinates) for link twists V
-    (N, n, 6) and the current U (N, n, 3) in link coordinates (NumPy; see hydro/wrench_nb.py)."""
+def _strip_drag(S: np.ndarray, g: np.ndarray, ds: np.ndarray, rho: float, nu: float, TRE, TCD):
+    """Drag forces (..., k, 3) on the strips of segment row S (hydro/packing.py) at relative
+    velocities g (..., k, 3), strip lengths ds (..., k): −½ ρ κ D C_d(Re)|w_n| w_n ds −
+    ½ ρ π D C_f |w_a| w_a e ds (link coordinates; the formula of hydro/wrench_nb.py)."""
     from hydroarm.hydro.drag_coefficient import cd_speed_np
 
+    e, D = S[S_E : S_E + 3], S[S_D]
+    ga = g @ e
+    gn = g - ga[..., None] * e
+    sp = np.linalg.norm(gn, axis=-1)
+    kind = DRAG_KINDS[int(S[S_KIND])]
+    t0, t1 = int(S[S_T0]), int(S[S_T1])
+    cs = cd_speed_np(kind, sp, D, nu, cd=S[S_CD], table_re=TRE[t0:t1], table_cd=TCD[t0:t1])
+    F = -(0.5 * rho * D * S[S_KAPPA]) * (ds * cs)[..., None] * gn
+    return F - (0.5 * rho * np.pi * D * S[S_SKIN]) * (ds * np.abs(ga) * ga)[..., None] * e
+
+
+def _drag_power(F: np.ndarray, g: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(dissipation, flow power) (...,) W of strip forces F (..., k, 3) on strips moving at g
+    relative to water that moves at u: −Σ F·g ≥ 0 strip by strip (F opposes g), and Σ F·u.
+    Their difference is minus the drag's power on the strips, Σ F·(g + u)."""
+    return -np.einsum("...ki,...ki->...", F, g), np.einsum("...ki,...ki->...", F, u)
+
+
+def drag_wrenches(model: Model, hyd, V: np.ndarray, U: np.ndarray):
+    """Strip-theory drag wrenches (N, n, 6) on the links (link coordinates) for link twists V
+    (N, n, 6) and the current U (N, n, 3) in link coordinates (NumPy; see hydro/wrench_nb.py),
+    with the drag's dissipation in the relative flow and the current's share of its power,
+    (N,) W each (_drag_power)."""
     LH, SH, QP, TRE, TCD, ENV = hyd[:6]
     rho, nu = ENV[0], ENV[1]
     P = model.packed
     out = np.zeros(V.shape[:-1] + (6,))
+    loss, flow = np.zeros(V.shape[0]), np.zeros(V.shape[0])
     for k in range(SH.shape[0]):
         S = SH[k]
         L, D = S[S_L], S[S_D]
@@ -123,16 +170,12 @@ def drag_wrenches(model: Model, hyd, V: np.ndarray, U: np.ndarray) -> np.ndarray
         s, w = QP[q0 : q0 + npts, 0] * L, QP[q0 : q0 + npts, 1]
         p = S[S_P0 : S_P0 + 3] + s[:, None] * e  # (k, 3)
         g = (V[:, i, None, 3:] - U[:, i, None]) + np.cross(V[:, i, None, :3], p)  # (N, k, 3)
-        ga = g @ e
-        gn = g - ga[..., None] * e
-        sp = np.linalg.norm(gn, axis=-1)
-        kind = DRAG_KINDS[int(S[S_KIND])]
-        t0, t1 = int(S[S_T0]), int(S[S_T1])
-        cs = cd_speed_np(kind, sp, D, nu, cd=S[S_CD], table_re=TRE[t0:t1], table_cd=TCD[t0:t1])
-        Fp = -(0.5 * rho * D * S[S_KAPPA] * L) * (w * cs)[..., None] * gn
-        Fp -= (0.5 * rho * np.pi * D * S[S_SKIN] * L) * (w * np.abs(ga) * ga)[..., None] * e
+        Fp = _strip_drag(S, g, L * w, rho, nu, TRE, TCD)
         out[:, i] += _point_wrench(p, Fp).sum(axis=-2)
-    return out
+        d, f = _drag_power(Fp, g, np.broadcast_to(U[:, i, None], g.shape))
+        loss += d
+        flow += f
+    return out, loss, flow
 
 
 def munk_couples(model: Model, hyd, V: np.ndarray, U: np.ndarray) -> np.ndarray:
@@ -148,14 +191,28 @@ def munk_couples(model: Model, hyd, V: np.ndarray, U: np.ndarray) -> np.ndarray:
     return out
 
 
+def _kirchhoff_flow_power(M: np.ndarray, V: np.ndarray, u: np.ndarray, munk: np.ndarray):
+    """The flow's power (N,) W through the added-mass velocity terms of links with added mass
+    M (n or N, n, 6, 6), twists V (N, n, 6) in water moving at u (N, n, 3), with the Munk
+    couples ``munk`` (N, n, 6) taken out: Σ_links [0; u × ω]ᵀ M [0; u] + V·munk. It is
+    −V·(v_r ×* M v_r − M [0; u × ω] − munk), the terms' power less the part that the fluid
+    kinetic energy ½ vᵀ M v stores (docs/simulation.md, "The energy balance")."""
+    zero = np.zeros_like(u)
+    c = np.concatenate([zero, u], axis=-1)
+    x = np.concatenate([zero, np.cross(u, V[..., :3])], axis=-1)
+    Mc = (M @ c[..., None])[..., 0]
+    return np.einsum("tni,tni->t", x, Mc) + np.einsum("tni,tni->t", V, munk)
+
+
 def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.ndarray, ts):
     """Link wrenches (N, n, 6) per fluid effect in field mode (free surface, waves, current
     profile), NumPy, from the formulas of hydro/field_nb.py: over each segment's wetted part
     [s0, s1], the wetted added mass, buoyancy at the wetted axis' middle, per Gauss point the
     local flow for drag and the Morison force [(ρA + m'_A) u̇]_n ds, and the velocity-product
-    terms with the flow at the centre of buoyancy. Tw (N, n, 4, 4) link poses in the world."""
+    terms with the flow at the centre of buoyancy. Tw (N, n, 4, 4) link poses in the world.
+    Also {"dissipation", "flow"} (N,) W: the drag's dissipation and the flow's power through
+    drag and the added-mass velocity terms (the fluid acceleration's is the caller's)."""
     from hydroarm.hydro.added_mass import segment_spatial_inertia
-    from hydroarm.hydro.drag_coefficient import cd_speed_np
     from hydroarm.hydro.surface import wetted_interval
 
     LH, SH, QP, TRE, TCD, ENV = hyd[:6]
@@ -165,6 +222,7 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
     R, p = Tw[..., :3, :3], Tw[..., :3, 3]
     Rt = np.swapaxes(R, -1, -2)
     out = {k: np.zeros((N, n, 6)) for k in ("buoyancy", "am", "amc", "drag", "fa", "munk")}
+    power = {"dissipation": np.zeros(N), "flow": np.zeros(N)}
     DM = np.zeros((N, n, 6, 6))
     vb = np.zeros((N, n))
     bm = np.zeros((N, n, 3))
@@ -209,15 +267,11 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
         ds = (L * frac)[:, None] * w  # (N, k)
         if env.drag:
             g = V[:, i, None, 3:] - ul + np.cross(V[:, i, None, :3], pts)
-            ga = g @ e
-            gn = g - ga[..., None] * e
-            spd = np.linalg.norm(gn, axis=-1)
-            kind = DRAG_KINDS[int(S[S_KIND])]
-            t0, t1 = int(S[S_T0]), int(S[S_T1])
-            cs = cd_speed_np(kind, spd, D, nu, cd=S[S_CD], table_re=TRE[t0:t1], table_cd=TCD[t0:t1])
-            F = -(0.5 * rho * D * S[S_KAPPA]) * (ds * cs)[..., None] * gn
-            F -= (0.5 * rho * np.pi * D * S[S_SKIN]) * (ds * np.abs(ga) * ga)[..., None] * e
+            F = _strip_drag(S, g, ds, rho, nu, TRE, TCD)
             out["drag"][:, i] += _point_wrench(pts, F).sum(axis=-2)
+            d, f = _drag_power(F, g, ul)
+            power["dissipation"] += d
+            power["flow"] += f
         dan = dul - (dul @ e)[..., None] * e
         Ffa = rho * Aa * ds[..., None] * dan
         if env.added_mass:
@@ -254,7 +308,8 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
         vcxvr = np.concatenate([zero3, np.cross(ub, V[..., :3])], axis=-1)
         h = np.einsum("tnij,tnj->tni", DM, Vr)
         out["amc"] = _crf(Vr, h) - np.einsum("tnij,tnj->tni", DM, vcxvr) - out["munk"]
-    return out
+        power["flow"] += _kirchhoff_flow_power(DM, V, ub, out["munk"])
+    return out, power
 
 
 def hydro_breakdown(
@@ -262,6 +317,14 @@ def hydro_breakdown(
 ) -> HydroBreakdown:
     """τ (n,) or (N, n) for the motion q, q̇, q̈ in ``env`` on ``base`` at ``t``, split by
     effect (module docstring); the parts sum to ``inverse_dynamics`` with the same arguments."""
+    return breakdown_and_power(model, q, qd, qdd, env, base, t, friction)[0]
+
+
+def breakdown_and_power(
+    model: Model, q, qd, qdd, env, base=None, t=0.0, friction: bool = True
+) -> tuple[HydroBreakdown, FluidPower]:
+    """``hydro_breakdown`` with the same arguments, and the fluid's power split into the drag's
+    dissipation in the relative flow and the flow's power on the arm (FluidPower)."""
     from hydroarm.base_motion import as_base_motion
     from hydroarm.dynamics.api import (
         as_environment,
@@ -308,6 +371,7 @@ def hydro_breakdown(
     parts["inertia"], parts["coriolis"], parts["gravity"] = inertia, motion - inertia, gravity
     if friction:
         parts["friction"] = joint_friction(model, QD)
+    dissipation, flow = np.zeros(N), np.zeros(N)
     LH, ENV = hyd[0], hyd[5]
     if ENV[6] and ENV[7]:
         Fj, Tall = chain_frames(model, Q)
@@ -320,7 +384,9 @@ def hydro_breakdown(
         else:
             poses = np.broadcast_to(bm.state(0.0).pose, (N, 4, 4))
         Tw = np.einsum("tij,tnjk->tnik", poses, Tall)
-        f = _field_parts(model, env, hyd, Tw, V, A, ts)
+        f, power = _field_parts(model, env, hyd, Tw, V, A, ts)
+        dissipation = power["dissipation"]
+        flow = power["flow"] + np.einsum("tni,tni->t", V, f["fa"])
         parts["buoyancy"] = project(model, Fj, Tall, -f["buoyancy"])
         parts["added_mass"] = project(model, Fj, Tall, f["am"])
         parts["added_mass_coriolis"] = project(model, Fj, Tall, f["amc"])
@@ -361,13 +427,18 @@ def hydro_breakdown(
             parts["added_mass"] = project(model, Fj, Tall, np.einsum("nij,tnj->tni", MA, A))
             h = np.einsum("nij,tnj->tni", MA, Vr)
             f_c = _crf(Vr, h) - np.einsum("nij,tnj->tni", MA, vcxvr)
-            if not env.munk_moment:
-                f_c -= munk_couples(model, hyd, V, U)
+            munk = np.zeros((N, n, 6)) if env.munk_moment else munk_couples(model, hyd, V, U)
+            f_c -= munk
             parts["added_mass_coriolis"] = project(model, Fj, Tall, f_c)
+            flow += _kirchhoff_flow_power(MA, V, U, munk)
         f_fa = -np.einsum("nij,tnj->tni", MA + MFK, ac)
         parts["fluid_acceleration"] = project(model, Fj, Tall, f_fa)
+        flow -= np.einsum("tni,tni->t", V, f_fa)
         if env.drag:
-            parts["drag"] = project(model, Fj, Tall, -drag_wrenches(model, hyd, V, U))
+            fd, dissipation, flow_drag = drag_wrenches(model, hyd, V, U)
+            parts["drag"] = project(model, Fj, Tall, -fd)
+            flow += flow_drag
     total = inverse_dynamics(model, Q, QD, QDD, env=env, base=bm, t=t, friction=friction)
     out = {name: (v[0] if single else v) for name, v in parts.items()}
-    return HydroBreakdown(**out, total=total[0] if single else total)
+    power = FluidPower(dissipation[0], flow[0]) if single else FluidPower(dissipation, flow)
+    return HydroBreakdown(**out, total=total[0] if single else total), power

@@ -295,12 +295,15 @@ def run_adaptive(sc, progress: Callable[[float], None] | None = None):
     return t, OUT_X[:m], OUT_TAU[:m], OUT_STOP[:m], np.zeros((0, 3)), status, k, x.copy()
 
 
-def _energy(sc, t, q, qd, tau_held, tau_stop, effects) -> dict[str, np.ndarray]:
-    """Energy bookkeeping on a fixed base (J): kinetic (rigid), fluid kinetic (½ q̇ᵀ M_A q̇),
-    potential (weight and buoyancy), total, work_in = ∫ τ·q̇ dt and dissipated = ∫ (τ_drag +
-    τ_friction)·q̇ dt; empty when the base moves (frame-dependent). The held controller torque's
-    work is exact, Σ τ_k·(q_{k+1} − q_k), when every sample is a control instant, trapezoidal
-    otherwise; the stop torque's and the losses are trapezoidal."""
+def _energy(sc, t, q, qd, tau_held, tau_stop, effects, power) -> dict[str, np.ndarray]:
+    """Energy bookkeeping on a fixed base (J), docs/simulation.md "The energy balance":
+    kinetic (rigid), fluid kinetic (½ q̇ᵀ M_A q̇), potential (weight and buoyancy), total,
+    work_in = ∫ (τ + τ_stop)·q̇ dt, dissipated = ∫ (drag's dissipation in the relative flow +
+    τ_friction·q̇) dt ≥ 0 and flow_work = ∫ (the flow's power on the arm) dt, from the
+    FluidPower ``power`` on the samples; total − total[0] = work_in − dissipated + flow_work.
+    Empty when the base moves (frame-dependent). The held controller torque's work is exact,
+    Σ τ_k·(q_{k+1} − q_k), when every sample is a control instant, trapezoidal otherwise; the
+    stop torque's, the losses and the flow's work are trapezoidal."""
     from hydroarm.base_motion import FixedBase
     from hydroarm.dynamics.api import mass_matrix
     from hydroarm.kinematics.fk import chain_frames
@@ -314,7 +317,7 @@ def _energy(sc, t, q, qd, tau_held, tau_stop, effects) -> dict[str, np.ndarray]:
     kin = 0.5 * np.einsum("ti,tij,tj->t", qd, M_rb, qd)
     fluid = np.zeros_like(kin)
     if env is not None and env.density:
-        M = mass_matrix(model, q, env=env)
+        M = mass_matrix(model, q, env=env, base=sc.base, t=t)
         fluid = 0.5 * np.einsum("ti,tij,tj->t", qd, M - M_rb, qd)
     pose = sc.base.pose
     _, T = chain_frames(model, q)
@@ -326,8 +329,8 @@ def _energy(sc, t, q, qd, tau_held, tau_stop, effects) -> dict[str, np.ndarray]:
         cob = np.einsum("tnij,nj->tni", Tw[..., :3, :3], P.cob) + Tw[..., :3, 3]
         pot = pot + np.einsum("n,tna,a->t", env.density * P.volume, cob, g)
     power_stop = np.einsum("ti,ti->t", tau_stop, qd)
-    loss = effects.get("drag", 0.0) + effects.get("friction", 0.0)
-    power_loss = np.einsum("ti,ti->t", np.broadcast_to(loss, qd.shape), qd)
+    friction = np.broadcast_to(effects.get("friction", 0.0), qd.shape)
+    power_loss = power.dissipation + np.einsum("ti,ti->t", friction, qd)
 
     def cumtrapz(y):
         out = np.zeros_like(y)
@@ -347,6 +350,7 @@ def _energy(sc, t, q, qd, tau_held, tau_stop, effects) -> dict[str, np.ndarray]:
         "total": total,
         "work_in": work_held + cumtrapz(power_stop),
         "dissipated": cumtrapz(power_loss),
+        "flow_work": cumtrapz(power.flow),
     }
 
 
@@ -354,7 +358,7 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
     """The Result of a run from its output samples (post-processing, module docstring);
     ``status`` and ``message`` as Result's (0: the run reached its end, -1: it diverged)."""
     from hydroarm.dynamics.api import forward_dynamics, inverse_dynamics_details
-    from hydroarm.hydro.breakdown import hydro_breakdown
+    from hydroarm.hydro.breakdown import breakdown_and_power
     from hydroarm.hydro.environment import Environment
     from hydroarm.sim.events import Event
     from hydroarm.sim.loop_nb import EV_LIMIT
@@ -369,9 +373,9 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
     if T:
         qdd = forward_dynamics(model, q, qd, applied, env=env, base=sc.base, t=t)
         d = inverse_dynamics_details(model, q, qd, qdd, env=env, base=sc.base, t=t)
-        parts = hydro_breakdown(
-            model, q, qd, qdd, env if env is not None else Environment.vacuum(), base=sc.base, t=t
-        ).as_dict()
+        fluid = env if env is not None else Environment.vacuum()
+        effects, power = breakdown_and_power(model, q, qd, qdd, fluid, base=sc.base, t=t)
+        parts = effects.as_dict()
         parts.pop("total")
         ref = sc.trajectory.sample(t)
         com = (d.com_position, d.com_velocity, d.com_acceleration)
@@ -379,11 +383,11 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
         qr, qdr, qddr = ref.q, ref.qd, ref.qdd
     else:
         qdd = np.zeros((0, n))
-        parts = {}
+        parts, power = {}, None
         com = tuple(np.zeros((0, n, 3)) for _ in range(3))
         jw, bw = np.zeros((0, n, 6)), np.zeros((0, 6))
         qr = qdr = qddr = np.zeros((0, n))
-    energy = _energy(sc, t, q, qd, TAU, STOP, parts) if T else {}
+    energy = _energy(sc, t, q, qd, TAU, STOP, parts, power) if T else {}
     events = []
     for step, kind, joint in EVENTS:
         j = int(joint)
