@@ -131,12 +131,32 @@ def _body_summary(b: Body) -> dict:
     }
 
 
+def _in_water(model: Model) -> dict:
+    """The whole arm's weight and buoyancy in seawater at 15 °C (the Environment.seawater()
+    default; a model file has no environment): weight m g, buoyancy ρ V g and the weight in
+    water (m − ρ V) g (N; positive sinks), every link and the payload, any pose."""
+    from hydroarm.hydro.environment import Environment
+
+    env = Environment.seawater()
+    g = float(np.linalg.norm(env.gravity))
+    volume = math.fsum(b.volume for b in model.bodies)
+    return {
+        "environment": env.name,
+        "density_kg_m3": float(env.density),
+        "gravity_m_s2": g,
+        "weight_N": model.total_mass * g,
+        "buoyancy_N": env.density * volume * g,
+        "weight_in_water_N": (model.total_mass - env.density * volume) * g,
+    }
+
+
 def model_summary(model: Model) -> dict:
     """Everything ``hydroarm model show`` prints, as plain JSON-ready data.
 
     SI units and radians; keys carry their unit where it helps (``mass_kg``, ``alpha_rad``);
     joint limits, friction and motor values are in the units of the joint's ``units`` entry
-    (rad or m); absent (infinite) limits are None.
+    (rad or m); absent (infinite) limits are None. ``total_volume_m3`` is the buoyancy volume
+    of every link and the payload; ``in_water`` their weight in seawater (_in_water).
     """
     links = []
     for j, b in zip(model.joints, model.links, strict=True):
@@ -148,6 +168,8 @@ def model_summary(model: Model) -> dict:
         "dof": model.dof,
         "n_segments": model.n_segments,
         "total_mass_kg": model.total_mass,
+        "total_volume_m3": math.fsum(b.volume for b in model.bodies),
+        "in_water": _in_water(model),
         "joints": [_joint_summary(j) for j in model.joints],
         "links": links,
         "base": _pose(model.base),

@@ -84,6 +84,8 @@ def _print_summary(result, out: Path, files: list[Path]) -> None:
         click.echo(
             f"energy [J]: start {e['total'][0]:.4g}, end {e['total'][-1]:.4g}, "
             f"work in {e['work_in'][-1]:.4g}, dissipated {e['dissipated'][-1]:.4g}"
+            + (f", flow work {e['flow_work'][-1]:.4g}" if "flow_work" in e else "")
+            + (f", Munk couples' work {e['munk_work'][-1]:.4g}" if "munk_work" in e else "")
         )
     if result.events:
         click.echo(f"events: {len(result.events)} (first: {result.events[0].message})")

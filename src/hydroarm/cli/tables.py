@@ -95,6 +95,14 @@ def header_table(s: dict) -> Table:
         t.add_row("description", s["description"])
     t.add_row("dof", str(s["dof"]))
     t.add_row("total mass", f"{num(s['total_mass_kg'])} kg")
+    t.add_row("total volume", f"{num(s['total_volume_m3'], 5)} m³")
+    w = s["in_water"]
+    t.add_row(
+        "weight in water",
+        f"{num(w['weight_in_water_N'], 5)} N in {w['environment']} (ρ = "
+        f"{num(w['density_kg_m3'])} kg/m³, g = {num(w['gravity_m_s2'])} m/s²: weight "
+        f"{num(w['weight_N'], 5)} N, buoyancy {num(w['buoyancy_N'], 5)} N)",
+    )
     t.add_row("segments", str(s["n_segments"]))
     t.add_row("source", s["source"] or "-")
     return t
@@ -209,6 +217,7 @@ def limits_table(s: dict) -> Table:
         "epsilon",
         "rotor inertia [kg·m²]",
         "gear ratio",
+        "armature [kg·m² or kg]",
     )
     for j in s["joints"]:
         lim, fr, mo = j["limits"], j["friction"], j["motor"]
@@ -225,6 +234,7 @@ def limits_table(s: dict) -> Table:
             num(fr["epsilon"]),
             num(mo["rotor_inertia"]),
             num(mo["gear_ratio"]),
+            num(mo["armature"]),
         )
     return t
 

@@ -87,15 +87,18 @@ class FluidPower:
     - ``flow``: the power the moving water puts into the arm: drag's share Σ F·u_f (u_f the
       local water velocity), the fluid acceleration's (Froude-Krylov and the added mass of
       the accelerating water), and the added-mass velocity terms' [0; u × ω]ᵀ M_A [0; u] per
-      link (with ``munk_moment`` off also the power of the Munk couples taken out, which is
-      not zero in still water). Zero in still water.
+      link. Zero in still water;
+    - ``munk``: with ``munk_moment`` off, the power of the Munk couples taken out of the
+      added-mass velocity terms (what the potential flow would have stored, any sign: the
+      switch makes the fluid non-conservative, in still water too); 0 with it on.
 
     With the breakdown's torques, q̇·(τ_drag + τ_added_mass_coriolis + τ_fluid_acceleration) =
-    dissipation − flow on a fixed base; the rest of the fluid's work is stored (the fluid
-    kinetic energy ½ q̇ᵀ M_A q̇, the buoyancy's potential)."""
+    dissipation − flow − munk on a fixed base; the rest of the fluid's work is stored (the
+    fluid kinetic energy ½ q̇ᵀ M_A q̇, the buoyancy's potential)."""
 
     dissipation: np.ndarray
     flow: np.ndarray
+    munk: np.ndarray
 
 
 def _crf(v: np.ndarray, f: np.ndarray) -> np.ndarray:
@@ -191,17 +194,20 @@ def munk_couples(model: Model, hyd, V: np.ndarray, U: np.ndarray) -> np.ndarray:
     return out
 
 
-def _kirchhoff_flow_power(M: np.ndarray, V: np.ndarray, u: np.ndarray, munk: np.ndarray):
+def _kirchhoff_flow_power(M: np.ndarray, V: np.ndarray, u: np.ndarray) -> np.ndarray:
     """The flow's power (N,) W through the added-mass velocity terms of links with added mass
-    M (n or N, n, 6, 6), twists V (N, n, 6) in water moving at u (N, n, 3), with the Munk
-    couples ``munk`` (N, n, 6) taken out: Σ_links [0; u × ω]ᵀ M [0; u] + V·munk. It is
-    −V·(v_r ×* M v_r − M [0; u × ω] − munk), the terms' power less the part that the fluid
-    kinetic energy ½ vᵀ M v stores (docs/simulation.md, "The energy balance")."""
+    M (n or N, n, 6, 6), twists V (N, n, 6) in water moving at u (N, n, 3): Σ_links
+    [0; u × ω]ᵀ M [0; u] = −V·(v_r ×* M v_r − M [0; u × ω]), v_r = V − [0; u] (as v_r·(v_r ×* h)
+    = 0); docs/simulation.md, "The energy balance"."""
     zero = np.zeros_like(u)
     c = np.concatenate([zero, u], axis=-1)
     x = np.concatenate([zero, np.cross(u, V[..., :3])], axis=-1)
-    Mc = (M @ c[..., None])[..., 0]
-    return np.einsum("tni,tni->t", x, Mc) + np.einsum("tni,tni->t", V, munk)
+    return np.einsum("tni,tni->t", x, (M @ c[..., None])[..., 0])
+
+
+def _power(V: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """Σ_links V·f (N,) W of link wrenches f on links moving at V (N, n, 6), link coordinates."""
+    return np.einsum("tni,tni->t", V, f)
 
 
 def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.ndarray, ts):
@@ -211,7 +217,8 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
     local flow for drag and the Morison force [(ρA + m'_A) u̇]_n ds, and the velocity-product
     terms with the flow at the centre of buoyancy. Tw (N, n, 4, 4) link poses in the world.
     Also {"dissipation", "flow"} (N,) W: the drag's dissipation and the flow's power through
-    drag and the added-mass velocity terms (the fluid acceleration's is the caller's)."""
+    drag and the added-mass velocity terms (FluidPower; the fluid acceleration's and the Munk
+    couples' are the caller's, from the wrenches)."""
     from hydroarm.hydro.added_mass import segment_spatial_inertia
     from hydroarm.hydro.surface import wetted_interval
 
@@ -308,7 +315,7 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
         vcxvr = np.concatenate([zero3, np.cross(ub, V[..., :3])], axis=-1)
         h = np.einsum("tnij,tnj->tni", DM, Vr)
         out["amc"] = _crf(Vr, h) - np.einsum("tnij,tnj->tni", DM, vcxvr) - out["munk"]
-        power["flow"] += _kirchhoff_flow_power(DM, V, ub, out["munk"])
+        power["flow"] += _kirchhoff_flow_power(DM, V, ub)
     return out, power
 
 
@@ -371,7 +378,7 @@ def breakdown_and_power(
     parts["inertia"], parts["coriolis"], parts["gravity"] = inertia, motion - inertia, gravity
     if friction:
         parts["friction"] = joint_friction(model, QD)
-    dissipation, flow = np.zeros(N), np.zeros(N)
+    dissipation, flow, munk = np.zeros(N), np.zeros(N), np.zeros(N)
     LH, ENV = hyd[0], hyd[5]
     if ENV[6] and ENV[7]:
         Fj, Tall = chain_frames(model, Q)
@@ -386,7 +393,8 @@ def breakdown_and_power(
         Tw = np.einsum("tij,tnjk->tnik", poses, Tall)
         f, power = _field_parts(model, env, hyd, Tw, V, A, ts)
         dissipation = power["dissipation"]
-        flow = power["flow"] + np.einsum("tni,tni->t", V, f["fa"])
+        flow = power["flow"] + _power(V, f["fa"])
+        munk = _power(V, f["munk"])
         parts["buoyancy"] = project(model, Fj, Tall, -f["buoyancy"])
         parts["added_mass"] = project(model, Fj, Tall, f["am"])
         parts["added_mass_coriolis"] = project(model, Fj, Tall, f["amc"])
@@ -427,18 +435,20 @@ def breakdown_and_power(
             parts["added_mass"] = project(model, Fj, Tall, np.einsum("nij,tnj->tni", MA, A))
             h = np.einsum("nij,tnj->tni", MA, Vr)
             f_c = _crf(Vr, h) - np.einsum("nij,tnj->tni", MA, vcxvr)
-            munk = np.zeros((N, n, 6)) if env.munk_moment else munk_couples(model, hyd, V, U)
-            f_c -= munk
+            if not env.munk_moment:
+                couples = munk_couples(model, hyd, V, U)
+                f_c -= couples
+                munk = _power(V, couples)
             parts["added_mass_coriolis"] = project(model, Fj, Tall, f_c)
-            flow += _kirchhoff_flow_power(MA, V, U, munk)
+            flow += _kirchhoff_flow_power(MA, V, U)
         f_fa = -np.einsum("nij,tnj->tni", MA + MFK, ac)
         parts["fluid_acceleration"] = project(model, Fj, Tall, f_fa)
-        flow -= np.einsum("tni,tni->t", V, f_fa)
+        flow -= _power(V, f_fa)
         if env.drag:
             fd, dissipation, flow_drag = drag_wrenches(model, hyd, V, U)
             parts["drag"] = project(model, Fj, Tall, -fd)
             flow += flow_drag
     total = inverse_dynamics(model, Q, QD, QDD, env=env, base=bm, t=t, friction=friction)
     out = {name: (v[0] if single else v) for name, v in parts.items()}
-    power = FluidPower(dissipation[0], flow[0]) if single else FluidPower(dissipation, flow)
+    power = FluidPower(*(x[0] if single else x for x in (dissipation, flow, munk)))
     return HydroBreakdown(**out, total=total[0] if single else total), power

@@ -62,6 +62,11 @@ CSV_FILES = (
     "energy.csv",
     "events.csv",
 )
+#: the cumulative energy series of the work done on the arm (J): total − total[0] = their sum
+#: − dissipated (docs/simulation.md, "The energy balance"); munk_work only with the Munk
+#: moment off
+ENERGY_WORKS = ("work_in", "flow_work", "munk_work")
+
 NPZ_FILE = "result.npz"
 SUMMARY_FILE = "summary.json"
 NPZ_FORMAT = "hydroarm.sim.Result/1"
@@ -553,7 +558,8 @@ class Result(PickleByFields):
 
     def _energy_summary(self) -> dict[str, Any]:
         """Energy numbers (J): start/end/change of each series, the totals, and the balance
-        residual ΔE_total − Δwork_in + Δdissipated when all three are recorded."""
+        residual ΔE_total − Δwork_in + Δdissipated − Δflow_work − Δmunk_work when total,
+        work_in and dissipated are recorded (flow_work and munk_work counted when they are)."""
 
         def ends(x: np.ndarray) -> tuple[float, float]:
             ok = np.flatnonzero(np.isfinite(x))
@@ -564,12 +570,13 @@ class Result(PickleByFields):
         if "total" in e:
             a, b = ends(e["total"])
             out.update(total_start=a, total_end=b, total_change=b - a)
-        for k in ("work_in", "dissipated"):
+        for k in ("work_in", "dissipated", "flow_work", "munk_work"):
             if k in e:
                 a, b = ends(e[k])
                 out[k] = b - a
         if all(k in e for k in ("total", "work_in", "dissipated")):
-            out["balance_residual"] = out["total_change"] - out["work_in"] + out["dissipated"]
+            works = math.fsum(out[k] for k in ENERGY_WORKS if k in out)
+            out["balance_residual"] = out["total_change"] - works + out["dissipated"]
         out["series"] = {k: dict(zip(("start", "end"), ends(v), strict=True)) for k, v in e.items()}
         return out
 

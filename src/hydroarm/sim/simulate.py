@@ -299,8 +299,9 @@ def _energy(sc, t, q, qd, tau_held, tau_stop, effects, power) -> dict[str, np.nd
     """Energy bookkeeping on a fixed base (J), docs/simulation.md "The energy balance":
     kinetic (rigid), fluid kinetic (½ q̇ᵀ M_A q̇), potential (weight and buoyancy), total,
     work_in = ∫ (τ + τ_stop)·q̇ dt, dissipated = ∫ (drag's dissipation in the relative flow +
-    τ_friction·q̇) dt ≥ 0 and flow_work = ∫ (the flow's power on the arm) dt, from the
-    FluidPower ``power`` on the samples; total − total[0] = work_in − dissipated + flow_work.
+    τ_friction·q̇) dt ≥ 0, flow_work = ∫ (the flow's power on the arm) dt and, with the Munk
+    moment off, munk_work = ∫ (the removed Munk couples' power) dt, from the FluidPower
+    ``power`` on the samples; total − total[0] = work_in − dissipated + flow_work (+ munk_work).
     Empty when the base moves (frame-dependent). The held controller torque's work is exact,
     Σ τ_k·(q_{k+1} − q_k), when every sample is a control instant, trapezoidal otherwise; the
     stop torque's, the losses and the flow's work are trapezoidal."""
@@ -343,7 +344,7 @@ def _energy(sc, t, q, qd, tau_held, tau_stop, effects, power) -> dict[str, np.nd
     else:
         work_held = cumtrapz(np.einsum("ti,ti->t", tau_held, qd))
     total = kin + fluid + pot
-    return {
+    out = {
         "kinetic": kin,
         "fluid_kinetic": fluid,
         "potential": pot,
@@ -352,6 +353,9 @@ def _energy(sc, t, q, qd, tau_held, tau_stop, effects, power) -> dict[str, np.nd
         "dissipated": cumtrapz(power_loss),
         "flow_work": cumtrapz(power.flow),
     }
+    if env is not None and env.density and env.added_mass and not env.munk_moment:
+        out["munk_work"] = cumtrapz(power.munk)
+    return out
 
 
 def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, message: str = ""):

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from hydroarm.sim.result import run_label
+from hydroarm.sim.result import ENERGY_WORKS, run_label
 from hydroarm.viz.plots import DPI, figure_bytes, save_figure
 
 if TYPE_CHECKING:
@@ -333,8 +333,9 @@ def torque_by_effect_figure(r: Result, blank: BlankMaker | None = None):
 
 
 def energy_figure(r: Result, blank: BlankMaker | None = None):
-    """The energy series (J); below, the balance residual ΔE_total − ΔW_in + ΔD when the
-    total, work_in and dissipated series are all recorded."""
+    """The energy series (J); below, the balance residual ΔE_total − ΔW_in + ΔD − ΔW_flow
+    (− ΔW_Munk) when the total, work_in and dissipated series are all recorded (W_flow, W_Munk:
+    flow_work and munk_work, when they are)."""
     e = r.energy
     balance = all(k in e for k in ("total", "work_in", "dissipated"))
     fig, axes = (blank or _figure)(2 if balance else 1, ENERGY_WIDTH)
@@ -343,7 +344,7 @@ def energy_figure(r: Result, blank: BlankMaker | None = None):
     ax = axes[0]
     for k, v in e.items():
         lw = 2.2 if k == "total" else 1.5
-        ls = "--" if k in ("work_in", "dissipated") else "-"  # cumulative, not stored energy
+        ls = "--" if k in ("dissipated", *ENERGY_WORKS) else "-"  # cumulative, not stored
         ax.plot(r.t, _finite(v), lw=lw, ls=ls, label=k.replace("_", " "), **_style(r))
     ax.set_ylabel("E [J]")
     ax.grid(True, alpha=0.35)
@@ -356,11 +357,16 @@ def energy_figure(r: Result, blank: BlankMaker | None = None):
             return x - x[ok[0]] if ok.size else x
 
         res = change(e["total"]) - change(e["work_in"]) + change(e["dissipated"])
+        what = "energy balance residual ΔE_total − ΔW_in + ΔD"
+        for k, symbol in (("flow_work", "W_flow"), ("munk_work", "W_Munk")):
+            if k in e:
+                res = res - change(e[k])
+                what += f" − Δ{symbol}"
         ax2 = axes[1]
         ax2.axhline(0.0, color="0.6", lw=0.8, zorder=0)
         ax2.plot(r.t, _finite(res), color="k", lw=1.4, **_style(r))
         ax2.set_ylabel("residual [J]")
-        ax2.set_title("energy balance residual ΔE_total − ΔW_in + ΔD", fontsize="small")
+        ax2.set_title(what, fontsize="small")
         ax2.grid(True, alpha=0.35)
     _set_time_axis(axes, r)
     fig.suptitle(_title(r, "Energy"))
