@@ -151,8 +151,12 @@ def dynamics_command(
     for line in _matrix_lines(M):
         click.echo(line)
     if parts is not None:
+        from hydroarm.hydro.breakdown import EFFECT_LABELS
+
         click.echo("tau by effect:")
         for name, value in parts.as_dict().items():
             if name != "total":
-                click.echo(f"  {name:<22} {vec(value)}")
+                label = EFFECT_LABELS[name]
+                note = "" if label == name.replace("_", " ") else f"  ({label})"
+                click.echo(f"  {name:<22} {vec(value)}{note}")
         click.echo(f"  {'total':<22} {vec(parts.total)}")

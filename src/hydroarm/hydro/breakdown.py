@@ -9,8 +9,10 @@ are computed here from the formulas of docs/hydrodynamics.md independently of th
 - inertia: I_RB a⁰ (+ armature q̈), a⁰ the link accelerations with q̇ = 0 and v₀ = 0;
 - coriolis: the rest of the rigid motion terms, I_RB (a − a⁰) + v ×* I_RB v;
 - gravity: −weight; buoyancy: −(ρ V (−g)) at the centre of buoyancy;
-- added_mass: M_A a;  added_mass_coriolis: v_r ×* M_A v_r − M_A (v_c × v_r) (Munk couples taken
-  out when the environment's munk_moment is off);
+- added_mass: M_A a;  added_mass_coriolis: v_r ×* M_A v_r − M_A (v_c × v_r), which holds the
+  Munk moment (Munk couples taken out when the environment's munk_moment is off); at q̇ = 0 in
+  a steady current it is the current's Munk moment v_c ×* M_A v_c alone (docs/hydrodynamics.md,
+  "The Munk moment in a steady current");
 - fluid_acceleration: −(M_A + M_FK) a_c;  drag: −(strip-theory drag);  friction.
 """
 
@@ -53,6 +55,12 @@ EFFECTS = (
     "fluid_acceleration",
     "friction",
 )
+
+#: the effects as the figures and the terminal name them for people; added_mass_coriolis holds
+#: the Munk moment (docs/hydrodynamics.md, "The Munk moment in a steady current")
+EFFECT_LABELS = {name: name.replace("_", " ") for name in EFFECTS} | {
+    "added_mass_coriolis": "added-mass Coriolis, incl. the Munk moment"
+}
 
 
 @dataclass(frozen=True)

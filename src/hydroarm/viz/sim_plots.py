@@ -299,6 +299,14 @@ def significant_effects(r: Result, share: float = NEGLIGIBLE) -> list[str]:
     return [k for k, p in peaks.items() if np.any((p > 0) & (p >= share * scale))]
 
 
+def _legend_label(effect: str) -> str:
+    """An effect's label (EFFECT_LABELS) for a legend at the right: a comma's clause on its
+    own line."""
+    from hydroarm.hydro.breakdown import EFFECT_LABELS
+
+    return EFFECT_LABELS[effect].replace(", ", ",\n")
+
+
 def torque_by_effect_figure(r: Result, blank: BlankMaker | None = None):
     """τ by physical effect, one line per non-negligible effect, applied τ in black."""
     from matplotlib.lines import Line2D
@@ -324,7 +332,7 @@ def torque_by_effect_figure(r: Result, blank: BlankMaker | None = None):
     fig.suptitle(title)
     handles = [Line2D([], [], color="k", lw=1.0, label="applied τ")]
     handles += [
-        Line2D([], [], color=f"C{EFFECTS.index(k) % 10}", lw=1.5, label=k.replace("_", " "))
+        Line2D([], [], color=f"C{EFFECTS.index(k) % 10}", lw=1.5, label=_legend_label(k))
         for k in keep
     ]
     fig.legend(handles=handles, loc="upper right", bbox_to_anchor=(1.0, 0.9), fontsize="small")
