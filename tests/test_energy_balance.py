@@ -192,6 +192,7 @@ def test_munk_work_is_booked_when_the_munk_moment_is_off():
     assert "munk_work" not in _run(CURRENT_SET, duration=0.01, adaptive=False).energy
 
 
+@pytest.mark.filterwarnings("ignore::hydroarm.errors.ReynoldsRangeWarning")
 def test_terminal_and_json_show_the_flow_work(tmp_path):
     args = ["simulate", "--out", str(tmp_path), "--no-plots", "--set", "duration=0.3"]
     r = CliRunner().invoke(cli, args + ["--set", CURRENT_SET[0]])
@@ -204,3 +205,29 @@ def test_terminal_and_json_show_the_flow_work(tmp_path):
     assert s["dissipated"] > 0.0 and s["flow_work"] > s["dissipated"] * 0.5
     header = (tmp_path / "energy.csv").read_text().splitlines()[0]
     assert "flow_work [J]" in header
+
+
+@pytest.mark.filterwarnings("ignore::hydroarm.errors.ReynoldsRangeWarning")
+def test_simulation_doc_energy_example(tmp_path):
+    """docs/simulation.md "The energy balance": the 0.5 m/s line the command prints, and the
+    balance residuals of its table at 100 Hz and 1 kHz output."""
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "simulation.md").read_text()
+    section = doc[doc.index("## The energy balance") :]
+    printed = next(x for x in section.splitlines() if x.startswith("energy [J]"))
+    args = ["simulate", "--no-plots", "--set", "environment.current=[0.5,0,0]"]
+    r = CliRunner().invoke(cli, args + ["--out", str(tmp_path / "a")])
+    assert r.exit_code == 0, r.output
+    assert printed in r.output.splitlines()
+    s = json.loads((tmp_path / "a" / "summary.json").read_text())["energy"]
+    assert s["balance_residual"] == pytest.approx(-6.2e-4, abs=0.05e-4)
+    r = CliRunner().invoke(
+        cli, args + ["--out", str(tmp_path / "b"), "--set", "output.rate_hz=1000"]
+    )
+    assert r.exit_code == 0, r.output
+    s = json.loads((tmp_path / "b" / "summary.json").read_text())["energy"]
+    assert s["balance_residual"] == pytest.approx(1.2e-6, abs=0.05e-6)
+    assert (s["work_in"], s["dissipated"], s["flow_work"]) == pytest.approx(
+        (8.636, 41.95, 39.07), abs=6e-3
+    )
