@@ -231,3 +231,17 @@ def test_simulation_doc_energy_example(tmp_path):
     assert (s["work_in"], s["dissipated"], s["flow_work"]) == pytest.approx(
         (8.636, 41.95, 39.07), abs=6e-3
     )
+
+
+def test_hydrodynamics_doc_munk_example():
+    """docs/hydrodynamics.md "The Munk moment in a steady current": the rod at 45° to 0.8 m/s."""
+    m = rod(L=0.5, D=0.05)
+    env = SEA.with_(current=(0.8, 0.0, 0.0), buoyancy=False)
+    z = np.zeros(1)
+    b = hydroarm.hydro_breakdown(m, [math.pi / 4], z, z, env)
+    assert b.drag[0] == pytest.approx(1.2312, abs=5e-5)
+    assert b.added_mass_coriolis[0] == pytest.approx(-0.3223, abs=5e-5)
+    assert b.total[0] == pytest.approx(0.9089, abs=5e-5)
+    assert b.added_mass_coriolis[0] / b.drag[0] == pytest.approx(-0.26, abs=0.005)
+    off = hydroarm.hydro_breakdown(m, [math.pi / 4], z, z, env.with_(munk_moment=False))
+    assert off.total[0] == pytest.approx(1.2312, abs=5e-5) and off.added_mass_coriolis[0] == 0
