@@ -107,6 +107,58 @@ def test_show_json(runner):
     assert s == json.loads(json.dumps(model_summary(hydroarm.load_model("seed"))))
 
 
+def test_show_totals_weight_in_water_and_armature(runner, tmp_path):
+    """model show: total volume (links and payload), weight in water in seawater at 15 °C,
+    (m − ρV) g, and each joint's armature rotor_inertia · gear_ratio²."""
+    s = json.loads(run(runner, "model", "show", "seed", "--json").stdout)
+    volume = sum(math.pi * r**2 * L for r, L in ((0.05, 0.1), (0.035, 0.4), (0.03, 0.35)))
+    assert s["total_volume_m3"] == pytest.approx(volume, rel=1e-12)
+    w = s["in_water"]
+    assert w["environment"] == "seawater 15 C" and w["density_kg_m3"] == 1026.0
+    assert w["gravity_m_s2"] == 9.81
+    assert w["weight_in_water_N"] == pytest.approx((5.2 - 1026.0 * volume) * 9.81, rel=1e-12)
+    assert w["weight_N"] - w["buoyancy_N"] == pytest.approx(w["weight_in_water_N"], rel=1e-12)
+    out = run(runner, "model", "show", "seed").stdout
+    assert "total volume     0.0033144 m³" in out
+    assert "weight in water  17.653 N in seawater 15 C" in out
+    assert "armature [kg·m² or kg]" in out
+
+    f = tmp_path / "geared.toml"
+    f.write_text(
+        """
+name = "geared"
+[[links]]
+name = "arm"
+mass = 2.0
+  [links.joint]
+  type = "revolute"
+  origin = { xyz = [0.0, 0.0, 0.0] }
+  axis = [0.0, 0.0, 1.0]
+  motor = { rotor_inertia = 2.0e-6, gear_ratio = 100.0 }
+  [[links.hydro.segments]]
+  start = [0.0, 0.0, 0.0]
+  end = [0.5, 0.0, 0.0]
+  diameter = 0.1
+[payload]
+name = "float"
+mass = 0.1
+hydro = { buoyancy_volume = 0.002 }
+""",
+        encoding="utf-8",
+    )
+    s = json.loads(run(runner, "model", "show", str(f), "--json").stdout)
+    assert s["joints"][0]["motor"]["armature"] == pytest.approx(0.02, rel=1e-12)
+    volume = math.pi * 0.05**2 * 0.5 + 0.002
+    assert s["total_volume_m3"] == pytest.approx(volume, rel=1e-12)
+    net = (2.1 - 1026.0 * volume) * 9.81  # negative: the arm floats
+    assert s["in_water"]["weight_in_water_N"] == pytest.approx(net, rel=1e-12) and net < 0
+    out = run(runner, "model", "show", str(f)).stdout
+    limits = out[out.index("Limits, friction") :].splitlines()
+    row = next(x for x in limits if x.startswith("│ joint1"))
+    assert row.rstrip(" │").endswith(" 0.02")  # the armature column, last
+    assert f"weight in water  {net:.5g} N" in out
+
+
 def test_show_json_general_model(runner, tmp_path):
     """Origin joints, prismatic limits, absent limits as null, payload, table drag."""
     f = tmp_path / "mixed.toml"
