@@ -160,7 +160,9 @@ def _drag_power(F: np.ndarray, g: np.ndarray, u: np.ndarray) -> tuple[np.ndarray
     return -np.einsum("...ki,...ki->...", F, g), np.einsum("...ki,...ki->...", F, u)
 
 
-def drag_wrenches(model: Model, hyd, V: np.ndarray, U: np.ndarray):
+def drag_wrenches(
+    model: Model, hyd, V: np.ndarray, U: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Strip-theory drag wrenches (N, n, 6) on the links (link coordinates) for link twists V
     (N, n, 6) and the current U (N, n, 3) in link coordinates (NumPy; see hydro/wrench_nb.py),
     with the drag's dissipation in the relative flow and the current's share of its power,
