@@ -6,7 +6,8 @@ prints JSON with :func:`emit_json` and raises a class of hydroarm.errors (or a c
 for a malformed option) for bad input; :class:`HydroarmGroup` turns every such error into
 lines on stderr, ``hydroarm: error: <message>``: one line per problem of a ModelError,
 ScenarioError or GripScenarioError (each naming the file and key), one line for any other
-error; exit status 2 for usage errors and 1 for everything else (see docs/errors.md).
+error; exit status 2 for usage errors and 1 for everything else (see docs/errors.md). A
+warning is one line, ``hydroarm: warning: <message>``, once per command (warning_printer).
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ import json
 import math
 import re
 import sys
+import warnings
+from collections.abc import Callable
 from typing import Any
 
 import click
@@ -93,6 +96,24 @@ def _fail(exc: BaseException, code: int) -> int:
     return code
 
 
+def warning_printer() -> Callable[..., None]:
+    """A ``warnings.showwarning`` for a command: each warning as one line on stderr,
+    ``hydroarm: warning: <message>`` (no file, no source line), once per command; a
+    ReynoldsRangeWarning once per correlation and segment (its ``kind`` and ``where``)."""
+    seen: set[tuple[Any, ...]] = set()
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        text = one_line(str(message))
+        where = getattr(message, "where", None)
+        key = (category, getattr(message, "kind", None), where) if where else (category, text)
+        if key in seen:
+            return
+        seen.add(key)
+        click.echo(f"{PROG}: warning: {text}", err=True)
+
+    return show
+
+
 _NoArgsIsHelpError = getattr(click.exceptions, "NoArgsIsHelpError", None)
 
 
@@ -113,6 +134,11 @@ class HydroarmGroup(click.Group):
         return code
 
     def _guarded_main(self, args, prog_name, complete_var, **extra) -> int:
+        with warnings.catch_warnings():
+            warnings.showwarning = warning_printer()
+            return self._main(args, prog_name, complete_var, **extra)
+
+    def _main(self, args, prog_name, complete_var, **extra) -> int:
         try:
             rv = super().main(args, prog_name or PROG, complete_var, standalone_mode=False, **extra)
         except click.exceptions.UsageError as e:

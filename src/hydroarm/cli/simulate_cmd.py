@@ -60,6 +60,38 @@ def _plot(result, out: Path, formats: tuple[str, ...], figures: tuple[str, ...])
     return result.plot(out, formats, figures=None if result.prescribed else figures)
 
 
+def _limit_lines(result) -> list[str]:
+    """One line per joint that reached its effort limit: a simulated run's time saturated,
+    the intervals and the longest, and the final error when the run ends saturated; a
+    prescribed run's time the required torque is beyond the limit and its peak."""
+    if result.effort_limits is None:
+        return []
+    lines = []
+    units = result.quantity_units("tau")
+    for j, name in enumerate(result.joint_names):
+        at = result.limit_summary(j)
+        if not at["intervals"]:
+            continue
+        lim = float(result.effort_limits[j])
+        hit = " and ".join(f"{x:g}" for x in at["limits_hit"])
+        span = (
+            f"{at['time_s']:.4g} s in {at['intervals']} interval"
+            f"{'s' if at['intervals'] > 1 else ''} (longest {at['longest_s']:.4g} s)"
+        )
+        if result.prescribed:
+            lines.append(
+                f"effort limit exceeded: joint {name} needs up to {result.peak_tau[j]:.4g} "
+                f"{units[j]} against its limit {lim:g} {units[j]}, beyond it for {span}"
+            )
+            continue
+        text = f"saturated: joint {name} at {hit} {units[j]} for {span}"
+        if at["at_end"]:
+            unit = result.units[j]
+            text += f", to the end: final error {at['final_error']:.4g} {unit}"
+        lines.append(text)
+    return lines
+
+
 def _print_summary(result, out: Path, files: list[Path]) -> None:
     from hydroarm.cli.tables import vec
     from hydroarm.sim.result import run_label
@@ -79,6 +111,8 @@ def _print_summary(result, out: Path, files: list[Path]) -> None:
     if limits is not None:
         line += f"  (limits {vec(limits, 4)})"
     click.echo(line)
+    for text in _limit_lines(result):
+        click.echo(text)
     if result.energy:
         e = result.energy
         click.echo(

@@ -75,8 +75,23 @@ def _reynolds_limits(model: Model) -> np.ndarray:
     return np.array(lim + [np.inf] * (P.seg_link.shape[0] == 0))
 
 
+def _segment_names(model: Model) -> tuple[str, ...]:
+    """Each packed segment as the model file names it: ``links[1] ('upper_arm')
+    .hydro.segments[0]``, a payload's ``payload ('gripper').hydro.segments[0]``."""
+    names = []
+    for i, link in enumerate(model.links):
+        names += [
+            f"links[{i}] ({link.name!r}).hydro.segments[{s}]" for s, _ in enumerate(link.segments)
+        ]
+        if i == model.dof - 1 and model.payload is not None:
+            p = model.payload
+            names += [f"payload ({p.name!r}).hydro.segments[{s}]" for s, _ in enumerate(p.segments)]
+    return tuple(names)
+
+
 def _warn_reynolds(model: Model, hyd) -> None:
-    """One ReynoldsRangeWarning per segment whose correlation was used above its range."""
+    """One ReynoldsRangeWarning per segment whose correlation was used above its range, naming
+    the link and the segment and giving the largest Re met."""
     REMAX = hyd[6]
     limits = model.derived("hydro.re_limits", _reynolds_limits)
     over = np.flatnonzero(limits < REMAX)
@@ -86,10 +101,10 @@ def _warn_reynolds(model: Model, hyd) -> None:
     from hydroarm.model.model import DRAG_KINDS
 
     P = model.packed
+    names = model.derived("hydro.segment_names", _segment_names)
     for k in over:
         kind = DRAG_KINDS[int(P.seg_drag_kind[k])]
-        link = model.bodies[min(int(P.seg_link[k]), len(model.bodies) - 1)].name
-        warn_reynolds(kind, float(REMAX[k]), f"segment {k} of link {link!r}", stacklevel=4)
+        warn_reynolds(kind, float(REMAX[k]), names[k], stacklevel=4)
 
 
 def as_states(

@@ -20,8 +20,10 @@ first use (importing this module does not import Numba); ``cd_speed_np`` is its 
 
 from __future__ import annotations
 
+import contextlib
 import math
 import warnings
+from collections.abc import Iterator
 from importlib import resources
 
 import numpy as np
@@ -315,23 +317,61 @@ An empty table or unknown kind returns NaN.
 
 def warn_reynolds(kind, re_max: float, where: str, stacklevel: int = 2) -> bool:
     """Issue a ReynoldsRangeWarning if ``re_max`` exceeds ``kind``'s valid range; return whether
-    it did. ``where`` names the link/segment. ``stacklevel`` is as for ``warnings.warn``,
+    it did. ``where`` names the link and segment. ``stacklevel`` is as for ``warnings.warn``,
     counted from the caller of this function (2: the caller's caller, i.e. the user line that
-    called the dynamics function), so Python's default filter shows it once per location.
+    called the dynamics function).
 
-    The message states Re to its decade (e.g. "up to 1e+06"), so the default filter shows one
-    warning per location, segment and decade; the exact value is in the warning's ``re_max``.
+    The message states the largest Reynolds number met, to 3 significant digits (the exact
+    value is in the warning's ``re_max``); Python's default filter shows each distinct message
+    once per calling line. A run (hydroarm.simulate) issues one per segment, with the run's
+    largest Re (one_reynolds_warning_per_segment).
     """
     name = _kind_name(kind)
     lo, hi = valid_reynolds_range(name)
     re_max = float(re_max)
     if not re_max > hi:
         return False
-    decade = 10.0 ** math.ceil(math.log10(re_max)) if math.isfinite(re_max) else math.inf
     w = ReynoldsRangeWarning(
-        f"{where}: Reynolds number up to {decade:.0e} exceeds the {name} C_d correlation's "
+        f"{where}: Reynolds number up to {re_max:.3g} exceeds the {name} C_d correlation's "
         f"range (Re {'<' if name == 'white' else '<='} {hi:.0e}); C_d is extrapolated there"
     )
     w.kind, w.re_max, w.where = name, re_max, where
     warnings.warn(w, stacklevel=stacklevel + 1)
     return True
+
+
+@contextlib.contextmanager
+def one_reynolds_warning_per_segment() -> Iterator[None]:
+    """Hold the warnings of the block, then issue them again (through the filters, at their
+    own source lines) with the ReynoldsRangeWarnings merged: one per correlation and segment,
+    the one with the largest Re; every other warning as it was, in order."""
+    held: list[warnings.WarningMessage] = []
+    try:
+        with warnings.catch_warnings(record=True) as held:
+            warnings.simplefilter("always")
+            yield
+    finally:
+        _reissue_merged(held)
+
+
+def _reissue_merged(held: list[warnings.WarningMessage]) -> None:
+    def key(w: warnings.WarningMessage) -> tuple[str, str] | None:
+        m = w.message
+        if isinstance(m, ReynoldsRangeWarning) and hasattr(m, "where"):
+            return (m.kind, m.where)
+        return None
+
+    largest: dict[tuple[str, str], warnings.WarningMessage] = {}
+    for w in held:
+        k = key(w)
+        if k is not None and (k not in largest or w.message.re_max > largest[k].message.re_max):
+            largest[k] = w
+    done: set[tuple[str, str]] = set()
+    for w in held:
+        k = key(w)
+        if k is not None:
+            if k in done:
+                continue
+            done.add(k)
+            w = largest[k]
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, source=w.source)

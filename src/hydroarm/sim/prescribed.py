@@ -36,7 +36,14 @@ import numpy as np
 from hydroarm.base_motion import BaseMotion, ConstantAcceleration, ConstantVelocity, FixedBase
 from hydroarm.errors import InputError
 from hydroarm.sim.events import Event
-from hydroarm.sim.result import VEHICLE_CSV, VEHICLE_NPZ, VEHICLE_SERIES, Result
+from hydroarm.sim.result import (
+    UNITS,
+    VEHICLE_CSV,
+    VEHICLE_NPZ,
+    VEHICLE_SERIES,
+    Result,
+    limit_events,
+)
 
 if TYPE_CHECKING:
     from hydroarm.sim.scenario import Scenario
@@ -191,6 +198,7 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
     """
     from hydroarm.dynamics.api import inverse_dynamics_details
     from hydroarm.hydro.breakdown import EFFECTS, hydro_breakdown
+    from hydroarm.hydro.drag_coefficient import one_reynolds_warning_per_segment
     from hydroarm.hydro.environment import Environment
 
     t0 = time.perf_counter()
@@ -207,21 +215,22 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
     effects = {k: np.empty((T, n)) for k in EFFECTS}
     fluid = env if env is not None else Environment.vacuum()
     steps = max(1, math.ceil(T / CHUNK_SAMPLES))
-    for c in range(steps):
-        a, b = c * CHUNK_SAMPLES, min(T, (c + 1) * CHUNK_SAMPLES)
-        args = (model, q[a:b], qd[a:b], qdd[a:b])
-        d = inverse_dynamics_details(*args, env=env, base=base, t=t[a:b], friction=friction)
-        tau[a:b], jw[a:b], bw[a:b] = d.tau, d.joint_wrench_world, d.base_wrench_world
-        com[0][a:b], com[1][a:b], com[2][a:b] = (
-            d.com_position,
-            d.com_velocity,
-            d.com_acceleration,
-        )
-        parts = hydro_breakdown(*args, fluid, base=base, t=t[a:b], friction=friction)
-        for k in EFFECTS:
-            effects[k][a:b] = getattr(parts, k)
-        if progress is not None:
-            progress(b / T)
+    with one_reynolds_warning_per_segment():  # one per segment, the run's largest Re
+        for c in range(steps):
+            a, b = c * CHUNK_SAMPLES, min(T, (c + 1) * CHUNK_SAMPLES)
+            args = (model, q[a:b], qd[a:b], qdd[a:b])
+            d = inverse_dynamics_details(*args, env=env, base=base, t=t[a:b], friction=friction)
+            tau[a:b], jw[a:b], bw[a:b] = d.tau, d.joint_wrench_world, d.base_wrench_world
+            com[0][a:b], com[1][a:b], com[2][a:b] = (
+                d.com_position,
+                d.com_velocity,
+                d.com_acceleration,
+            )
+            parts = hydro_breakdown(*args, fluid, base=base, t=t[a:b], friction=friction)
+            for k in EFFECTS:
+                effects[k][a:b] = getattr(parts, k)
+            if progress is not None:
+                progress(b / T)
     t1 = time.perf_counter()
     P = model.packed
     over_speed = [
@@ -237,6 +246,8 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
         "velocity_limit_exceeded": over_speed,
     }
     vehicle = vehicle_kinematics(base, t, *com)
+    names = tuple(j.name for j in model.joints)
+    units = [UNITS[j.type]["tau"] for j in model.joints]
     result = Result(
         t=t,
         q=q,
@@ -252,10 +263,16 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
         com_acceleration=com[2],
         joint_wrench=jw,
         base_wrench=bw,
-        events=tuple(_limit_events(sc, t, q)),
+        events=tuple(
+            sorted(
+                _limit_events(sc, t, q)
+                + limit_events(t, tau, P.tau_max, names, units, prescribed=True),
+                key=lambda e: e.time,
+            )
+        ),
         model_name=model.name,
         scenario_name=sc.name,
-        joint_names=tuple(j.name for j in model.joints),
+        joint_names=names,
         joint_types=tuple(j.type for j in model.joints),
         link_names=tuple(b.name for b in model.links),
         meta=meta,

@@ -160,6 +160,86 @@ def _finite_stats(e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rms, mx, row
 
 
+#: A simulated run's sample is at its effort limit when |τ| >= (1 − AT_LIMIT_RTOL) · limit (the
+#: controller clips τ to exactly ±limit); a prescribed run's required τ is beyond the limit when
+#: |τ| > (1 + AT_LIMIT_RTOL) · limit.
+AT_LIMIT_RTOL = 1e-9
+
+
+def limit_mask(tau: np.ndarray, limits: np.ndarray, beyond: bool = False) -> np.ndarray:
+    """(T, n) whether each sample of ``tau`` (T, n) is at its joint's effort limit (``beyond``:
+    past it), ``limits`` (n,) N·m / N, inf: none (AT_LIMIT_RTOL)."""
+    lim = np.asarray(limits, dtype=float)
+    with np.errstate(invalid="ignore"):
+        if beyond:
+            return np.abs(tau) > lim * (1.0 + AT_LIMIT_RTOL)
+        return np.isfinite(lim) & (np.abs(tau) >= lim * (1.0 - AT_LIMIT_RTOL))
+
+
+def sample_intervals(mask: np.ndarray) -> list[tuple[int, int]]:
+    """The runs of consecutive True samples of ``mask`` (T,) as (first, last) indices."""
+    m = np.concatenate(([False], np.asarray(mask, dtype=bool), [False]))
+    d = np.diff(m.astype(np.int8))
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    return [(int(a), int(b)) for a, b in zip(starts, ends, strict=True)]
+
+
+def interval_span(t: np.ndarray, first: int, last: int) -> tuple[float, float]:
+    """(start, end) s of the samples first…last, each holding until the next sample (zero-order
+    hold, as the controller holds τ); the run's last sample ends the run: it adds no time."""
+    return float(t[first]), float(t[min(last + 1, t.size - 1)])
+
+
+def limit_events(
+    t: np.ndarray,
+    tau: np.ndarray,
+    limits: np.ndarray,
+    joint_names: Sequence[str],
+    tau_units: Sequence[str],
+    prescribed: bool = False,
+    entries: Sequence[tuple[float, int]] = (),
+) -> list[Event]:
+    """One event per interval of samples at a joint's effort limit: "saturation" for a
+    simulated run (with the torque the controller clipped to), "effort_limit" for a prescribed
+    run (the required torque beyond the limit), each naming the limit hit (its sign), the
+    interval's start and end and its duration. ``entries``: (time s, joint) of the controller's
+    own saturation entries (every control instant); one that no sample interval covers (a
+    saturation shorter than the output sampling) is an event of its own. Sorted by time."""
+    mask = limit_mask(tau, limits, beyond=prescribed)
+    T = t.size
+    events: list[Event] = []
+    covered: list[list[tuple[float, float]]] = [[] for _ in joint_names]
+    for j, name in enumerate(joint_names):
+        lim, unit = float(limits[j]), tau_units[j]
+        for a, b in sample_intervals(mask[:, j]):
+            t0, t1 = interval_span(t, a, b)
+            covered[j].append((float(t[max(a - 1, 0)]), t1))
+            end = ", to the end of the run" if b == T - 1 else ""
+            if prescribed:
+                peak = int(a + np.argmax(np.abs(tau[a : b + 1, j])))
+                msg = (
+                    f"the prescribed motion needs joint {name} τ beyond its effort limit "
+                    f"{lim:g} {unit} from t = {t0:.4f} s to {t1:.4f} s ({t1 - t0:.4g} s{end}; "
+                    f"peak {tau[peak, j]:.4g} {unit} at t = {t[peak]:.4f} s)"
+                )
+                events.append(Event(time=t0, kind="effort_limit", joint=j, message=msg))
+            else:
+                side = math.copysign(lim, float(tau[a, j]))
+                msg = (
+                    f"joint {name} torque saturated at {side:g} {unit} (its effort limit) from "
+                    f"t = {t0:.4f} s to {t1:.4f} s ({t1 - t0:.4g} s{end})"
+                )
+                events.append(Event(time=t0, kind="saturation", joint=j, message=msg))
+    for time_, j in entries:
+        if not any(lo <= time_ <= hi for lo, hi in covered[j]):
+            msg = (
+                f"joint {joint_names[j]} torque saturated at t = {time_:.4f} s, between output "
+                "samples (shorter than the output sampling)"
+            )
+            events.append(Event(time=time_, kind="saturation", joint=j, message=msg))
+    return sorted(events, key=lambda e: (e.time, -1 if e.joint is None else e.joint))
+
+
 @dataclass(frozen=True, kw_only=True, eq=False, repr=False)
 class Result(PickleByFields):
     """One simulation run; time along the first axis (T samples), n joints. Keyword-only.
@@ -500,15 +580,57 @@ class Result(PickleByFields):
         """(n,) largest |τ| applied over all (finite) samples (N·m / N)."""
         return self._peak[1].copy()
 
+    @cached_property
+    def _at_limit(self) -> tuple[tuple[tuple[int, int], ...], ...]:
+        limits = self.effort_limits
+        if limits is None or not self.samples:
+            return tuple(() for _ in range(self.n))
+        mask = limit_mask(self.tau, limits, beyond=self.prescribed)
+        return tuple(tuple(sample_intervals(mask[:, j])) for j in range(self.n))
+
+    def limit_intervals(self, joint: int) -> list[tuple[float, float]]:
+        """(start, end) s of each interval of samples in which ``joint`` (0-based) is at its
+        effort limit: a simulated run's saturation, a prescribed run's required τ beyond the
+        limit (limit_mask). Each sample holds until the next (interval_span)."""
+        return [interval_span(self.t, a, b) for a, b in self._at_limit[joint]]
+
+    def limit_summary(self, joint: int) -> dict[str, Any]:
+        """``joint``'s time at its effort limit (limit_intervals): "time_s" in all, the
+        "longest_s" interval, the number of "intervals", the "first_s" start (None if never),
+        "limits_hit" (the signed limits reached: [-4.0] when τ sat at −4 N·m), "at_end"
+        (whether the run ends there) and, for a simulated run that ends saturated, its
+        "final_error" (rad / m; None otherwise)."""
+        runs = self._at_limit[joint]
+        spans = self.limit_intervals(joint)
+        durations = [b - a for a, b in spans]
+        lim = float(self.effort_limits[joint]) if runs else math.nan
+        at_end = bool(runs) and runs[-1][1] == self.samples - 1
+        out: dict[str, Any] = {
+            "time_s": float(sum(durations)),
+            "longest_s": max(durations, default=0.0),
+            "intervals": len(runs),
+            "first_s": spans[0][0] if spans else None,
+            "limits_hit": sorted({math.copysign(lim, float(self.tau[a, joint])) for a, _ in runs}),
+            "at_end": at_end,
+        }
+        if not self.prescribed:
+            out["final_error"] = float(self.tracking_error[-1, joint]) if at_end else None
+        return out
+
     def summary(self) -> dict[str, Any]:
         """The run in numbers, as plain strict-JSON data (non-finite numbers as None): per
         joint tracking rms/max and final error (rad / m), peak |τ| and its share of the
-        effort limit (if meta has them), energy numbers (J) when recorded, event counts."""
+        effort limit (if meta has them) with the time at the limit (limit_summary: under
+        "saturation" for a simulated run, "beyond_effort_limit" for a prescribed one;
+        ``within_effort_limit`` is false once the limit was reached), energy numbers (J) when
+        recorded, event counts."""
         trms, tmax, trow = self._tracking
         _, pmax, prow = self._peak
         limits = self.effort_limits
         final = self.tracking_error[-1] if self.samples else np.full(self.n, np.nan)
         joints: dict[str, Any] = {}
+        saturated = {e.joint for e in self.events if e.kind == "saturation"}
+        reached: list[str] = []
         for j, name in enumerate(self.joint_names):
             u = UNITS[self.joint_types[j]]
             entry: dict[str, Any] = {
@@ -528,7 +650,16 @@ class Result(PickleByFields):
                 entry["peak_tau_fraction_of_limit"] = (
                     float(pmax[j] / lim) if math.isfinite(lim) else None
                 )
-                entry["within_effort_limit"] = bool(pmax[j] <= lim * (1 + 1e-9))
+                at = self.limit_summary(j)
+                if self.prescribed:
+                    hit = at["intervals"] > 0
+                    entry["beyond_effort_limit"] = at
+                else:
+                    hit = at["intervals"] > 0 or j in saturated
+                    entry["saturation"] = at
+                entry["within_effort_limit"] = not hit
+                if hit:
+                    reached.append(name)
             joints[name] = entry
         kinds = [e.kind for e in self.events]
         out: dict[str, Any] = {
@@ -547,6 +678,8 @@ class Result(PickleByFields):
                 "by_kind": {k: kinds.count(k) for k in EVENT_KINDS if k in kinds},
             },
         }
+        if limits is not None:
+            out["joints_beyond_effort_limit" if self.prescribed else "saturated_joints"] = reached
         if self.energy:
             out["energy"] = self._energy_summary()
         return _strict_json(out)

@@ -352,13 +352,22 @@ def _energy(sc, t, q, qd, tau_held, tau_stop, effects) -> dict[str, np.ndarray]:
 
 def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, message: str = ""):
     """The Result of a run from its output samples (post-processing, module docstring);
-    ``status`` and ``message`` as Result's (0: the run reached its end, -1: it diverged)."""
+    ``status`` and ``message`` as Result's (0: the run reached its end, -1: it diverged).
+    A C_d correlation used above its Reynolds range warns once per segment, with the run's
+    largest Re."""
+    from hydroarm.hydro.drag_coefficient import one_reynolds_warning_per_segment
+
+    with one_reynolds_warning_per_segment():
+        return _build_result(sc, t, X, TAU, STOP, EVENTS, timings, status, message)
+
+
+def _build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int, message: str):
     from hydroarm.dynamics.api import forward_dynamics, inverse_dynamics_details
     from hydroarm.hydro.breakdown import hydro_breakdown
     from hydroarm.hydro.environment import Environment
     from hydroarm.sim.events import Event
     from hydroarm.sim.loop_nb import EV_LIMIT
-    from hydroarm.sim.result import Result
+    from hydroarm.sim.result import UNITS, Result, limit_events
 
     model = sc.model
     n = model.dof
@@ -384,7 +393,7 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
         jw, bw = np.zeros((0, n, 6)), np.zeros((0, 6))
         qr = qdr = qddr = np.zeros((0, n))
     energy = _energy(sc, t, q, qd, TAU, STOP, parts) if T else {}
-    events = []
+    events, entries = [], []
     for step, kind, joint in EVENTS:
         j = int(joint)
         name = model.joints[j].name
@@ -393,9 +402,13 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
             msg = f"joint {name} entered its position limit at t = {tt:.4f} s"
             events.append(Event(time=tt, kind="joint_limit", joint=j, message=msg))
         else:
-            msg = f"joint {name} torque saturated at t = {tt:.4f} s"
-            events.append(Event(time=tt, kind="saturation", joint=j, message=msg))
+            entries.append((tt, j))
     P = model.packed
+    # one saturation event per interval of the samples at the limit (the motor torque TAU)
+    units = [UNITS[jt.type]["tau"] for jt in model.joints]
+    names = [jt.name for jt in model.joints]
+    events += limit_events(t, TAU, sc.tau_max, names, units, entries=entries)
+    events.sort(key=lambda e: e.time)
     meta = {
         "scenario": sc.data if hasattr(sc, "data") else {},
         "environment": "vacuum" if env is None else env.name,
