@@ -338,7 +338,9 @@ def test_warn_reynolds_message_attributes_and_location():
     assert issubclass(w.category, ReynoldsRangeWarning)
     assert issubclass(ReynoldsRangeWarning, UserWarning)
     msg = str(w.message)
-    assert "link 'forearm' segment 1" in msg and "white" in msg and "1e+06" in msg
+    # the largest Re met, to 3 digits (not rounded up to its decade)
+    assert "link 'forearm' segment 1" in msg and "white" in msg
+    assert "Reynolds number up to 3.4e+05 exceeds" in msg and "1e+06" not in msg
     assert w.message.re_max == 3.4e5 and w.message.kind == "white"
     # stacklevel=2 (default): attributed to the line that called the dynamics function
     assert w.filename == __file__ and w.lineno == line
@@ -347,8 +349,26 @@ def test_warn_reynolds_message_attributes_and_location():
 def test_warn_reynolds_once_per_location_with_default_filter():
     with warnings.catch_warnings(record=True) as rec:
         warnings.simplefilter("default")
-        for re_max in (3.0e5, 3.5e5, 9.0e5, 2.0e6):
+        for re_max in (3.0e5, 3.0e5, 3.5e5, 3.5e5, 2.0e6):
             dynamics_like_call(re_max)
-    # one per location and decade: 3e5..9e5 ("up to 1e+06") once, 2e6 ("up to 1e+07") once
-    assert len(rec) == 2
-    assert [w.message.re_max for w in rec] == [3.0e5, 2.0e6]
+    # one per location and message: each distinct largest Re once (the exact Re is stated)
+    assert len(rec) == 3
+    assert [w.message.re_max for w in rec] == [3.0e5, 3.5e5, 2.0e6]
+
+
+def test_one_reynolds_warning_per_segment_keeps_the_largest_re():
+    from hydroarm.hydro.drag_coefficient import one_reynolds_warning_per_segment
+
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        with one_reynolds_warning_per_segment():
+            dynamics_like_call(2.5e5, "links[0] ('a').hydro.segments[0]")
+            warnings.warn("something else", UserWarning, stacklevel=1)
+            dynamics_like_call(3.75e5, "links[0] ('a').hydro.segments[0]")
+            dynamics_like_call(2.1e5, "links[1] ('b').hydro.segments[0]")
+    msgs = [str(w.message) for w in rec]
+    assert len(msgs) == 3
+    assert "links[0] ('a').hydro.segments[0]: Reynolds number up to 3.75e+05" in msgs[0]
+    assert msgs[1] == "something else"
+    assert "links[1] ('b').hydro.segments[0]: Reynolds number up to 2.1e+05" in msgs[2]
+    assert [w.message.re_max for w in (rec[0], rec[2])] == [3.75e5, 2.1e5]

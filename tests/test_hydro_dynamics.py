@@ -387,10 +387,13 @@ def test_reynolds_above_the_correlation_range_warns_once_naming_the_link():
             SEED, [0, 0, 0], [0, 0, 0], [0, 0, 0], env=SEA.with_(current=(0.0, 5.0, 0.0))
         )
     msgs = [str(x.message) for x in w if issubclass(x.category, ReynoldsRangeWarning)]
-    # one warning per segment over the range, naming it (5 m/s across every link)
+    # one warning per segment over the range, naming its link and segment as the model file
+    # does (5 m/s across every link), with the largest Re met: 5 m/s · 0.1 m / ν (turret)
     assert len(msgs) == 3
-    for name in ("turret", "upper_arm", "forearm"):
-        assert sum(f"link {name!r}" in m for m in msgs) == 1
+    for i, name in enumerate(("turret", "upper_arm", "forearm")):
+        assert sum(f"links[{i}] ({name!r}).hydro.segments[0]: " in m for m in msgs) == 1
+    re_turret = 5.0 * 0.10 / SEA.viscosity
+    assert f"links[0] ('turret').hydro.segments[0]: Reynolds number up to {re_turret:.3g} " in msgs[0]
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
         hydroarm.inverse_dynamics(SEED, [0, 0, 0], [0.1, 0, 0], [0, 0, 0], env=SEA)

@@ -80,6 +80,12 @@ def _stat(base: Path, source: str, column: str, stat: str) -> float:
     if stat in ("difference", "ratio"):
         a, b = (_stat(base, s, column, "max_abs") for s in source.split("|"))
         return b - a if stat == "difference" else b / a
+    if source.endswith(".json"):  # a saved summary: the value at the dotted key
+        assert stat == "value"
+        node = json.loads((base / source).read_text(encoding="utf-8"))
+        for part in column.split("."):
+            node = node[part]
+        return float(node)
     x = _column(base / source, column)
     return {"max_abs": lambda: float(np.abs(x).max()), "last": lambda: float(x[-1]),
             "count": lambda: float(x.size)}[stat]()  # fmt: skip
@@ -160,7 +166,8 @@ def test_the_report_embeds_every_figure_and_has_the_saved_numbers(paper):
     for n in range(4, 20):
         assert f"Fig. {n} (paper)" in titles, n
     assert "torque by effect" in titles
-    for cls in ("runs", "peaks", "effects", "wrenches", "model-joints", "model-links", "errata"):
+    tables = ("runs", "peaks", "limits", "effects", "wrenches", "model-joints", "model-links")
+    for cls in (*tables, "errata"):
         assert cls in page.tables, cls
     # the peak table has every run's torques, with and without water
     sources = {c["data-source"] for c in page.cells if c["data-stat"] == "max_abs"}

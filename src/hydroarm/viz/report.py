@@ -307,6 +307,50 @@ def _peak_table(groups: Sequence[RunGroup]) -> str:
     return _table(header, rows, "peaks")
 
 
+def _limits_table(runs: Sequence[Run]) -> str:
+    """Per run and joint with an effort limit: the limit, peak |τ|, the time at the limit (a
+    simulated run's saturation, a prescribed run's required τ beyond it), the longest
+    interval, and the final error of a run that ends saturated (summary.json's numbers)."""
+    rows = []
+    for run in runs:
+        r = run.result
+        limits = r.effort_limits
+        if limits is None:
+            continue
+        key = "beyond_effort_limit" if r.prescribed else "saturation"
+        summary = _src(run, "summary.json")
+        for j, name in enumerate(r.joint_names):
+            if not np.isfinite(limits[j]):
+                continue
+            at = r.limit_summary(j)
+            where = f"joints.{name}.{key}"
+            unit = r.quantity_units("tau")[j]
+            final = at.get("final_error")
+            rows.append(
+                [
+                    run.key,
+                    f"{name} [{unit}]",
+                    _num(limits[j], summary, f"joints.{name}.effort_limit", "value"),
+                    _num(r.peak_tau[j], _src(run, "torques.csv"), _tau_column(run, j), "max_abs"),
+                    _num(at["time_s"], summary, f"{where}.time_s", "value"),
+                    _num(at["longest_s"], summary, f"{where}.longest_s", "value"),
+                    "yes" if at["at_end"] else "no",
+                    "—" if final is None else _num(final, summary, f"{where}.final_error", "value"),
+                ]
+            )
+    header = [
+        "run",
+        "joint",
+        "effort limit",
+        "peak |τ|",
+        "time at the limit [s]",
+        "longest [s]",
+        "ends there",
+        "final error [rad / m]",
+    ]
+    return _table(header, rows, "limits") if rows else "<p>No effort limits.</p>"
+
+
 def _effects_table(run: Run) -> str:
     """Peak |τ| of each effect (rows) per joint (columns) of one run."""
     r = run.result
@@ -516,6 +560,11 @@ def report_html(runs: Sequence[Run], rendered: Sequence[Rendered], title: str) -
         + _peak_table(groups)
     )
     sections.append(("peaks", "Peak joint torques with and without water", peaks))
+    limits = (
+        "<p>Time at the effort limit: saturated (simulated runs) or needed beyond it "
+        "(prescribed runs), on the output samples.</p>" + _limits_table(runs)
+    )
+    sections.append(("limits", "Effort limits", limits))
     eff = []
     for g in groups:
         run = g.wet[0] if g.wet else g.dry[0]

@@ -38,8 +38,11 @@ ENERGY_WIDTH = WIDTH + 1.5
 EVENT_STYLE = {
     "joint_limit": ("C1", "v", "joint limit reached"),
     "saturation": ("C4", "v", "torque saturated"),
+    "effort_limit": ("C4", "^", "required τ beyond the effort limit"),
     "diverged": ("C3", None, "diverged"),
 }
+#: events drawn at the effort limit they hit on the torque figure (at the top elsewhere)
+LIMIT_EVENTS = ("saturation", "effort_limit")
 _DEG = 180.0 / math.pi
 _DISPLAY = {
     "revolute": {"q": (_DEG, "deg"), "qd": (_DEG, "deg/s"), "qdd": (_DEG, "deg/s²")},
@@ -127,12 +130,23 @@ def _set_time_axis(axes: list, r: Result) -> None:
         axes[-1].set_xlim(*span)
 
 
-def _mark_events(ax, r: Result, joint: int | None) -> set[str]:
+def limit_hit(r: Result, joint: int, time: float) -> float:
+    """The signed effort limit of ``joint`` that τ reached at ``time`` (s): ±limit with the
+    sign of τ at the sample nearest that time."""
+    k = int(np.clip(np.searchsorted(r.t, time), 0, r.samples - 1))
+    if k > 0 and abs(r.t[k - 1] - time) < abs(r.t[k] - time):
+        k -= 1
+    return math.copysign(float(r.effort_limits[joint]), float(r.tau[k, joint]))
+
+
+def _mark_events(ax, r: Result, joint: int | None, at_limit: bool = False) -> set[str]:
     """Events of ``joint`` (and those of no joint; all for None) within the time axis as
-    markers along the top of ``ax`` (a vertical line for a divergence); returns the kinds
-    drawn."""
+    markers along the top of ``ax`` (a vertical line for a divergence); with ``at_limit``
+    (the torque figure), a saturation (LIMIT_EVENTS) at the limit it hit (limit_hit), in
+    data coordinates. Returns the kinds drawn."""
     span = _time_range(r)
     lo, hi = span if span is not None else (-math.inf, math.inf)
+    limits = r.effort_limits
     drawn = set()
     for kind, (color, marker, _) in EVENT_STYLE.items():
         times = [
@@ -143,20 +157,22 @@ def _mark_events(ax, r: Result, joint: int | None) -> set[str]:
         if not times:
             continue
         drawn.add(kind)
+        style = {"ls": "none", "marker": marker, "ms": 5, "color": color, "alpha": 0.8}
         if marker is None:
             for time in times[:10]:
                 ax.axvline(time, color=color, ls="-.", lw=1.3)
+        elif (
+            at_limit
+            and kind in LIMIT_EVENTS
+            and joint is not None
+            and limits is not None
+            and math.isfinite(limits[joint])
+            and r.samples
+        ):
+            ax.plot(times, [limit_hit(r, joint, x) for x in times], gid=kind, **style)
         else:
-            ax.plot(
-                times,
-                np.full(len(times), 0.96),
-                ls="none",
-                marker=marker,
-                ms=5,
-                color=color,
-                alpha=0.8,
-                transform=ax.get_xaxis_transform(),
-            )
+            y = np.full(len(times), 0.96)
+            ax.plot(times, y, transform=ax.get_xaxis_transform(), gid=kind, **style)
     return drawn
 
 
@@ -196,16 +212,8 @@ def legend_below(fig, handles: list, wrap_cols: int, width: int = 90) -> None:
 
 
 def _info(ax, text: str) -> None:
-    ax.text(
-        0.995,
-        0.04,
-        text,
-        transform=ax.transAxes,
-        ha="right",
-        va="bottom",
-        fontsize="x-small",
-        bbox={"boxstyle": "round,pad=0.25", "fc": "white", "ec": "0.7", "alpha": 0.85},
-    )
+    """``text`` above the top right corner of ``ax``: outside the axes, over no data."""
+    ax.set_title(text, loc="right", fontsize="x-small", pad=2.0)
 
 
 def _style(r: Result) -> dict[str, Any]:
@@ -242,14 +250,29 @@ def _error_scale(joint_type: str, peak: float) -> tuple[float, str]:
     return (1e3, "mm") if peak < 0.05 else (1.0, "m")
 
 
+def error_scales(r: Result) -> list[tuple[float, str]]:
+    """(factor, unit) per joint of the tracking-error figure: one unit for every revolute
+    joint (mrad, or deg when the largest revolute error reaches 0.05 rad) and one for every
+    prismatic joint (mm, or m from 0.05 m)."""
+    e = r.tracking_error
+    peak = {
+        kind: max((_peak(e[:, j]) for j in range(r.n) if r.joint_types[j] == kind), default=0.0)
+        for kind in set(r.joint_types)
+    }
+    return [_error_scale(kind, peak[kind]) for kind in r.joint_types]
+
+
 def tracking_error_figure(r: Result, blank: BlankMaker | None = None):
-    """q − q_ref per joint, in mrad or deg (mm or m) by size, with its rms and max."""
+    """q − q_ref per joint, in one angle unit for every revolute joint (mrad or deg, by the
+    largest error) and one length unit for every prismatic one (mm or m), with its rms and
+    max."""
     fig, axes = (blank or _figure)(r.n, WIDTH)
     events: set[str] = set()
     e = r.tracking_error
     rms, mx = r.tracking_rms, r.tracking_max
+    scales = error_scales(r)
     for j, ax in enumerate(axes):
-        scale, unit = _error_scale(r.joint_types[j], _peak(e[:, j]))
+        scale, unit = scales[j]
         ax.axhline(0.0, color="0.6", lw=0.8, zorder=0)
         ax.plot(r.t, _finite(e[:, j]) * scale, color="C3", lw=1.5, **_style(r))
         ax.set_ylabel(f"{r.joint_names[j]} [{unit}]")
@@ -277,12 +300,15 @@ def torque_figure(r: Result, blank: BlankMaker | None = None):
         if limits is not None and math.isfinite(limits[j]):
             lim = float(limits[j])
             text += f" ({100 * peak / lim:.0f} % of the limit {lim:.3g} {units[j]})"
+            at = r.limit_summary(j)
+            if at["intervals"]:
+                text += f"; at the limit {at['time_s']:.3g} s"
             if peak >= LIMIT_LINES_FROM * lim:
                 lines = True
                 for s in (1.0, -1.0):
                     ax.axhline(s * lim, color="0.3", ls=":", lw=1.3)
         _info(ax, text)
-        events |= _mark_events(ax, r, j)
+        events |= _mark_events(ax, r, j, at_limit=True)
     handles = [Line2D([], [], color="C0", lw=1.6, label="applied τ")]
     if lines:
         handles.append(Line2D([], [], color="0.3", ls=":", lw=1.3, label="± effort limit"))
