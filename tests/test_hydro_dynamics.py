@@ -393,7 +393,8 @@ def test_reynolds_above_the_correlation_range_warns_once_naming_the_link():
     for i, name in enumerate(("turret", "upper_arm", "forearm")):
         assert sum(f"links[{i}] ({name!r}).hydro.segments[0]: " in m for m in msgs) == 1
     re_turret = 5.0 * 0.10 / SEA.viscosity
-    assert f"links[0] ('turret').hydro.segments[0]: Reynolds number up to {re_turret:.3g} " in msgs[0]
+    turret = f"links[0] ('turret').hydro.segments[0]: Reynolds number up to {re_turret:.3g} "
+    assert turret in msgs[0]
     with warnings.catch_warnings(record=True) as w:
         warnings.simplefilter("always")
         hydroarm.inverse_dynamics(SEED, [0, 0, 0], [0.1, 0, 0], [0, 0, 0], env=SEA)
