@@ -26,6 +26,9 @@ SATURATED = [
 ]
 
 
+DOC = Path(__file__).resolve().parent.parent / "docs" / "simulation.md"
+
+
 def run(*args: str):
     return CliRunner().invoke(cli, list(args), env={"COLUMNS": "200"}, catch_exceptions=False)
 
@@ -121,6 +124,10 @@ def test_terminal_gives_the_saturated_time_and_final_error(saturated, expected):
         f"{expected['final']:.4g} rad"
     )
     assert line in r.stdout.splitlines()
+    # docs/simulation.md's worked example quotes these lines
+    doc = DOC.read_text(encoding="utf-8").splitlines()
+    quoted = [x for x in r.stdout.splitlines() if x.startswith(("saturated:", "peak torque"))]
+    assert len(quoted) == 3 and all(x in doc for x in quoted)
 
 
 def test_torque_figure_marks_the_limit_hit_and_keeps_text_off_the_data(saturated, expected):
@@ -196,6 +203,9 @@ def test_prescribed_run_flags_torques_beyond_the_limits(arm, tmp_path):
     assert len(events) == 1 and events[0]["joint"] == "joint1"
     assert float(events[0]["time [s]"]) == pytest.approx(t[first])
     assert "beyond its effort limit 4 N·m" in events[0]["message"]
+    doc = " ".join(DOC.read_text(encoding="utf-8").split())
+    dur = t[-1] - t[first]
+    assert f"needs up to {peak:.4g} N·m of joint1, beyond its limit for {dur:.3g} s" in doc
 
 
 def test_within_effort_limit_is_false_for_a_saturation_between_samples():
@@ -224,9 +234,8 @@ def test_limit_intervals_hold_each_sample_until_the_next():
 
 
 def test_tracking_error_figure_has_one_angle_unit():
-    from test_result import make_result
-
     from hydroarm.viz.sim_plots import tracking_error_figure
+    from test_result import make_result
 
     base = make_result()
     T = base.samples
@@ -260,3 +269,5 @@ def test_a_warning_is_one_line_once():
     assert len(lines) == 3 and len(set(lines)) == 3
     assert all(x.startswith("hydroarm: warning: links[") for x in lines)
     assert not any(".py" in x for x in lines)
+    errors_doc = (DOC.parent / "errors.md").read_text(encoding="utf-8").splitlines()
+    assert all(x in errors_doc for x in lines)  # docs/errors.md quotes them
