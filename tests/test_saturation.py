@@ -211,11 +211,17 @@ def test_prescribed_run_flags_torques_beyond_the_limits(arm, tmp_path):
 def test_within_effort_limit_is_false_for_a_saturation_between_samples():
     from test_result import make_result
 
-    r = make_result()  # elbow: a saturation event, its τ never at a limit on the samples
-    s = r.summary()
+    # the shoulder's samples peak at 8 of its 10 N·m, but the controller saw it saturate
+    event = {"time": 0.5, "kind": "saturation", "joint": 0, "message": "between samples"}
+    s = make_result().summary()
     assert s["joints"]["shoulder"]["within_effort_limit"] is True
-    assert s["joints"]["elbow"]["within_effort_limit"] is False
-    assert s["saturated_joints"] == ["elbow"]
+    r = make_result(events=(event,))
+    s = r.summary()
+    assert s["joints"]["shoulder"]["peak_tau_fraction_of_limit"] == pytest.approx(0.8)
+    assert s["joints"]["shoulder"]["saturation"]["time_s"] == 0.0
+    assert s["joints"]["shoulder"]["within_effort_limit"] is False
+    assert s["joints"]["slide"]["within_effort_limit"] is True
+    assert s["saturated_joints"] == ["shoulder"]
 
 
 def test_limit_intervals_hold_each_sample_until_the_next():

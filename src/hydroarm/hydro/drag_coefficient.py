@@ -340,6 +340,11 @@ def warn_reynolds(kind, re_max: float, where: str, stacklevel: int = 2) -> bool:
     return True
 
 
+#: the warnings registry of the re-issued warnings: the "default" filter shows each message
+#: once per source line, as for a warning issued there directly
+_REISSUED: dict = {}
+
+
 @contextlib.contextmanager
 def one_reynolds_warning_per_segment() -> Iterator[None]:
     """Hold the warnings of the block, then issue them again (through the filters, at their
@@ -374,4 +379,6 @@ def _reissue_merged(held: list[warnings.WarningMessage]) -> None:
                 continue
             done.add(k)
             w = largest[k]
-        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno, source=w.source)
+        warnings.warn_explicit(
+            w.message, w.category, w.filename, w.lineno, registry=_REISSUED, source=w.source
+        )
