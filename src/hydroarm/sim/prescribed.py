@@ -195,10 +195,18 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
     ``progress(fraction)`` is called between batches. Joint friction as
     ``sc.prescribed.friction``. Returns a Result with the vehicle series (q_ref = q: the
     motion is exact). ``hydroarm.simulate`` runs this for a scenario of mode "prescribed".
+    A C_d correlation used above its Reynolds range warns once per segment, with the run's
+    largest Re.
     """
+    from hydroarm.hydro.drag_coefficient import one_reynolds_warning_per_segment
+
+    with one_reynolds_warning_per_segment():
+        return _run_prescribed(sc, progress)
+
+
+def _run_prescribed(sc: Scenario, progress: Callable[[float], None] | None) -> Result:
     from hydroarm.dynamics.api import inverse_dynamics_details
     from hydroarm.hydro.breakdown import EFFECTS, hydro_breakdown
-    from hydroarm.hydro.drag_coefficient import one_reynolds_warning_per_segment
     from hydroarm.hydro.environment import Environment
 
     t0 = time.perf_counter()
@@ -215,22 +223,21 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
     effects = {k: np.empty((T, n)) for k in EFFECTS}
     fluid = env if env is not None else Environment.vacuum()
     steps = max(1, math.ceil(T / CHUNK_SAMPLES))
-    with one_reynolds_warning_per_segment():  # one per segment, the run's largest Re
-        for c in range(steps):
-            a, b = c * CHUNK_SAMPLES, min(T, (c + 1) * CHUNK_SAMPLES)
-            args = (model, q[a:b], qd[a:b], qdd[a:b])
-            d = inverse_dynamics_details(*args, env=env, base=base, t=t[a:b], friction=friction)
-            tau[a:b], jw[a:b], bw[a:b] = d.tau, d.joint_wrench_world, d.base_wrench_world
-            com[0][a:b], com[1][a:b], com[2][a:b] = (
-                d.com_position,
-                d.com_velocity,
-                d.com_acceleration,
-            )
-            parts = hydro_breakdown(*args, fluid, base=base, t=t[a:b], friction=friction)
-            for k in EFFECTS:
-                effects[k][a:b] = getattr(parts, k)
-            if progress is not None:
-                progress(b / T)
+    for c in range(steps):
+        a, b = c * CHUNK_SAMPLES, min(T, (c + 1) * CHUNK_SAMPLES)
+        args = (model, q[a:b], qd[a:b], qdd[a:b])
+        d = inverse_dynamics_details(*args, env=env, base=base, t=t[a:b], friction=friction)
+        tau[a:b], jw[a:b], bw[a:b] = d.tau, d.joint_wrench_world, d.base_wrench_world
+        com[0][a:b], com[1][a:b], com[2][a:b] = (
+            d.com_position,
+            d.com_velocity,
+            d.com_acceleration,
+        )
+        parts = hydro_breakdown(*args, fluid, base=base, t=t[a:b], friction=friction)
+        for k in EFFECTS:
+            effects[k][a:b] = getattr(parts, k)
+        if progress is not None:
+            progress(b / T)
     t1 = time.perf_counter()
     P = model.packed
     over_speed = [
