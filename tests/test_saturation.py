@@ -277,3 +277,26 @@ def test_a_warning_is_one_line_once():
     assert not any(".py" in x for x in lines)
     errors_doc = (DOC.parent / "errors.md").read_text(encoding="utf-8").splitlines()
     assert all(x in errors_doc for x in lines)  # docs/errors.md quotes them
+
+
+def test_limit_events_one_per_interval_and_those_between_samples():
+    from hydroarm.sim.result import limit_events
+
+    t = np.array([0.0, 0.01, 0.02, 0.03, 0.04])
+    tau = np.array([[0.0], [-2.0], [-2.0], [1.0], [0.5]])
+    # the controller saw saturation enter at 0.005 s (covered: sample 1 is at the limit) and at
+    # 0.035 s (between samples 3 and 4, neither at the limit)
+    events = limit_events(t, tau, np.array([2.0]), ["j"], ["N·m"], entries=[(0.005, 0), (0.035, 0)])
+    assert [(e.time, e.kind, e.joint) for e in events] == [
+        (0.01, "saturation", 0),
+        (0.035, "saturation", 0),
+    ]
+    assert events[0].message == (
+        "joint j torque saturated at -2 N·m (its effort limit) from t = 0.0100 s to 0.0300 s "
+        "(0.02 s)"
+    )
+    assert "between output samples" in events[1].message
+    over = limit_events(t, 3.0 * tau, np.array([2.0]), ["j"], ["N·m"], prescribed=True)
+    # 3 τ: samples 1-3 beyond the limit (|τ| = 6, 6, 3 > 2), held until sample 4
+    assert [(e.time, e.kind) for e in over] == [(0.01, "effort_limit")]
+    assert "from t = 0.0100 s to 0.0400 s (0.03 s; peak -6 N·m at t = 0.0100 s)" in over[0].message
