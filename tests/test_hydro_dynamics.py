@@ -401,6 +401,29 @@ def test_reynolds_above_the_correlation_range_warns_once_naming_the_link():
     assert not [x for x in w if issubclass(x.category, ReynoldsRangeWarning)]
 
 
+def test_reynolds_warning_names_a_payload_segment(tmp_path):
+    from importlib import resources
+
+    from hydroarm.hydro.drag_coefficient import ReynoldsRangeWarning
+
+    seed = (resources.files("hydroarm.model.builtin") / "seed.toml").read_text(encoding="utf-8")
+    jar = (
+        '\n[payload]\nname = "jar"\nmass = 0.6\n  [[payload.hydro.segments]]\n'
+        "  start = [0.0, 0.0, 0.0]\n  end = [0.3, 0.0, 0.0]\n  diameter = 0.2\n"
+    )
+    (tmp_path / "jar.toml").write_text(seed + jar, encoding="utf-8")
+    arm = hydroarm.load_model(tmp_path / "jar.toml")
+    assert arm.packed.seg_link.tolist() == [0, 1, 2, 2]  # the payload's on the last link
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        hydroarm.inverse_dynamics(
+            arm, [0, 0, 0], [0, 0, 0], [0, 0, 0], env=SEA.with_(current=(0.0, 5.0, 0.0))
+        )
+    where = [x.message.where for x in w if issubclass(x.category, ReynoldsRangeWarning)]
+    assert "payload ('jar').hydro.segments[0]" in where
+    assert "links[2] ('forearm').hydro.segments[0]" in where
+
+
 def test_bad_environment_argument_is_a_clear_error():
     with pytest.raises(hydroarm.HydroarmError, match="env"):
         hydroarm.inverse_dynamics(SEED, [0, 0, 0], [0, 0, 0], [0, 0, 0], env=42)
