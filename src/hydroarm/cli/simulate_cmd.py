@@ -153,7 +153,8 @@ def simulate_command(
 ) -> None:
     """Simulate SCENARIO (a built-in name or a .toml file; default: the built-in `seed`),
     write the results (CSV, NPZ, summary.json) and figures to --out, and print a summary:
-    tracking error, peak torques, energy. The figures are the scenario's output.figures:
+    tracking error, peak torques, the time each joint spent at its effort limit (and the final
+    error of a run that ends there), energy. The figures are the scenario's output.figures:
     all but the energy figure unless asked for, e.g.
     --set 'output.figures=["tracking_error","energy"]'.
 
