@@ -36,7 +36,14 @@ import numpy as np
 from hydroarm.base_motion import BaseMotion, ConstantAcceleration, ConstantVelocity, FixedBase
 from hydroarm.errors import InputError
 from hydroarm.sim.events import Event
-from hydroarm.sim.result import VEHICLE_CSV, VEHICLE_NPZ, VEHICLE_SERIES, Result
+from hydroarm.sim.result import (
+    UNITS,
+    VEHICLE_CSV,
+    VEHICLE_NPZ,
+    VEHICLE_SERIES,
+    Result,
+    limit_events,
+)
 
 if TYPE_CHECKING:
     from hydroarm.sim.scenario import Scenario
@@ -188,7 +195,16 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
     ``progress(fraction)`` is called between batches. Joint friction as
     ``sc.prescribed.friction``. Returns a Result with the vehicle series (q_ref = q: the
     motion is exact). ``hydroarm.simulate`` runs this for a scenario of mode "prescribed".
+    A C_d correlation used above its Reynolds range warns once per segment, with the run's
+    largest Re.
     """
+    from hydroarm.hydro.drag_coefficient import one_reynolds_warning_per_segment
+
+    with one_reynolds_warning_per_segment():
+        return _run_prescribed(sc, progress)
+
+
+def _run_prescribed(sc: Scenario, progress: Callable[[float], None] | None) -> Result:
     from hydroarm.dynamics.api import inverse_dynamics_details
     from hydroarm.hydro.breakdown import EFFECTS, hydro_breakdown
     from hydroarm.hydro.environment import Environment
@@ -237,6 +253,8 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
         "velocity_limit_exceeded": over_speed,
     }
     vehicle = vehicle_kinematics(base, t, *com)
+    names = tuple(j.name for j in model.joints)
+    units = [UNITS[j.type]["tau"] for j in model.joints]
     result = Result(
         t=t,
         q=q,
@@ -252,10 +270,16 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
         com_acceleration=com[2],
         joint_wrench=jw,
         base_wrench=bw,
-        events=tuple(_limit_events(sc, t, q)),
+        events=tuple(
+            sorted(
+                _limit_events(sc, t, q)
+                + limit_events(t, tau, P.tau_max, names, units, prescribed=True),
+                key=lambda e: e.time,
+            )
+        ),
         model_name=model.name,
         scenario_name=sc.name,
-        joint_names=tuple(j.name for j in model.joints),
+        joint_names=names,
         joint_types=tuple(j.type for j in model.joints),
         link_names=tuple(b.name for b in model.links),
         meta=meta,
