@@ -308,7 +308,7 @@ def test_equality_and_hash_compare_values():
 
 def test_repr_is_short():
     r = repr(scheduled().with_(munk_moment=False))
-    assert r.startswith("Environment('seawater 15 C'") and "munk_moment" in r
+    assert r.startswith("Environment('seawater 15 °C'") and "munk_moment" in r
     assert len(r) < 140
     assert repr(Environment.vacuum()) == "Environment('vacuum', no fluid)"
 

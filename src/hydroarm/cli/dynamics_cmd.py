@@ -97,6 +97,7 @@ def dynamics_command(
     mass and C its still-water velocity terms.
     """
     import hydroarm
+    from hydroarm.hydro.environment import environment_fields
 
     m = load(model)
     zeros = "0," * m.dof
@@ -123,7 +124,7 @@ def dynamics_command(
     if as_json:
         doc = {
             "model": m.name,
-            "environment": env_name if env is None else env.name,
+            **environment_fields(env),
             "q": q,
             "qd": qd,
             "qdd": qdd,
@@ -140,7 +141,7 @@ def dynamics_command(
         return
     from hydroarm.cli.tables import vec
 
-    click.echo(f"{m.name} in {'vacuum' if env is None else env.name}")
+    click.echo(f"{m.name} in {environment_fields(env)['environment']}")
     click.echo(f"q   = {vec(q)}")
     click.echo(f"qd  = {vec(qd)}")
     click.echo(f"qdd = {vec(qdd)}")

@@ -77,6 +77,7 @@ def _run_summary(result, directory: Path) -> dict:
         "scenario": result.scenario_name,
         "mode": result.meta.get("mode", "simulate"),
         "environment": result.meta.get("environment"),
+        "environment_detail": result.meta.get("environment_detail"),
         "samples": result.samples,
         "duration_s": result.duration,
         "peak_tau": [float(x) for x in result.peak_tau],

@@ -68,6 +68,8 @@ def _print_summary(result, out: Path, files: list[Path]) -> None:
         f"{run_label(result.model_name, result.scenario_name)}: {result.duration:g} s, "
         f"{result.samples} samples -> {out}"
     )
+    if "environment" in result.meta:
+        click.echo(f"environment: {result.meta['environment']}")
     if result.meta.get("mode") == "prescribed":
         click.echo("prescribed motion: inverse dynamics along it (no tracking error)")
     else:

@@ -169,10 +169,10 @@ def _preset(preset: str, temperature_c: float = 15.0) -> dict[str, Any]:
     if preset == "vacuum":
         return {"density": 0.0, "viscosity": 0.0, "name": "vacuum"}
     if preset == "air":
-        return {"density": AIR_DENSITY, "viscosity": AIR_VISCOSITY, "name": "air 20 C"}
+        return {"density": AIR_DENSITY, "viscosity": AIR_VISCOSITY, "name": "air 20 °C"}
     table = _SEAWATER_ITTC if preset == "seawater" else _FRESHWATER_ITTC
     rho, nu = _water(table, temperature_c, preset)
-    return {"density": rho, "viscosity": nu, "name": f"{preset} {float(temperature_c):g} C"}
+    return {"density": rho, "viscosity": nu, "name": f"{preset} {float(temperature_c):g} °C"}
 
 
 def _schedule_eval(times: np.ndarray, scale: np.ndarray, t: np.ndarray):
@@ -736,29 +736,103 @@ class Environment:
         # back read-only
         return (type(self), tuple(getattr(self, name) for name in _FIELDS))
 
+    # ---------------------------------------------------------------- description
+    def _conditions(self) -> list[str]:
+        """What besides the fluid itself a description names: the current (its profile and
+        schedule), the free surface, the waves and the effects switched off."""
+        parts = []
+        prof = self.current_profile
+        if self.has_current:
+            if prof is not None and prof.replaces_current:
+                cur = f"current: a velocity table over {len(prof.depth)} depths"
+            else:
+                cur = f"current {_vector_text(self.current)} m/s"
+                if prof is not None and prof.kind == "power":
+                    cur += f" with a power profile (exponent {prof.exponent:.4g})"
+                elif prof is not None:
+                    cur += f" with a factor table over {len(prof.depth)} depths"
+            if self.current_schedule is not None:
+                cur += " scheduled in time"
+            parts.append(cur)
+        if self.surface_z is not None:
+            depth = "deep water" if self.depth is None else f"depth {self.depth:g} m"
+            parts.append(f"free surface at z = {self.surface_z:g} m, {depth}")
+        waves = [w for w in self.waves if w.height > 0.0]
+        if waves:
+            what = "; ".join(
+                f"H {w.height:g} m, T {w.period:g} s, heading {math.degrees(w.direction):g}°"
+                for w in waves[:3]
+            )
+            more = f"; +{len(waves) - 3} more" if len(waves) > 3 else ""
+            parts.append(f"{len(waves)} wave{'s' if len(waves) > 1 else ''} ({what}{more})")
+        off = [k for k in _SWITCHES if not getattr(self, k)] if self.has_fluid else []
+        if off:
+            parts.append("off: " + ", ".join(off))
+        return parts
+
+    def describe(self) -> str:
+        """The environment in one line for titles, legends, summaries and JSON: its name (or
+        its density), then the current (vector, profile, schedule), the free surface, the
+        waves and the effects switched off: ``"seawater 15 °C, current (0, 0.5, 0) m/s"``."""
+        if self.name:
+            head = self.name
+        elif self.has_fluid:
+            head = f"fluid ρ = {self.density:g} kg/m³"
+        else:
+            head = "vacuum"
+        return ", ".join([head, *self._conditions()])
+
+    def detail(self) -> dict[str, Any]:
+        """The environment as plain data (SI) for JSON and saved summaries: ``description``
+        (``describe()``), name, density (kg/m³), viscosity (m²/s), current (m/s), its schedule
+        (times s, scale), the profile table, the free surface and depth (m), the waves (``Wave``
+        tables, angles in rad) and the effects switched off."""
+        return {
+            "description": self.describe(),
+            "name": self.name,
+            "density_kg_m3": self.density,
+            "viscosity_m2_s": self.viscosity,
+            "current_m_s": [float(x) for x in self.current],
+            "current_schedule": (
+                None
+                if self.current_schedule is None
+                else {
+                    k: [float(x) for x in a]
+                    for k, a in zip(("times", "scale"), self.current_schedule, strict=True)
+                }
+            ),
+            "current_profile": (
+                None if self.current_profile is None else self.current_profile.to_dict()
+            ),
+            "surface_z_m": self.surface_z,
+            "depth_m": self.depth,
+            "waves": [w.to_dict() for w in self.waves],
+            "wave_stretching": self.wave_stretching,
+            "effects_off": [k for k in _SWITCHES if not getattr(self, k)],
+        }
+
     def __repr__(self) -> str:
         parts = [repr(self.name)] if self.name else []
         if self.has_fluid:
             parts.append(f"rho={self.density:g} kg/m³, nu={self.viscosity:.5g} m²/s")
         else:
             parts.append("no fluid")
-        if np.any(self.current != 0.0):
-            cur = ", ".join(f"{x:g}" for x in self.current)
-            sched = "" if self.current_schedule is None else " scheduled"
-            parts.append(f"current=({cur}) m/s{sched}")
         if not np.array_equal(self.gravity, [0.0, 0.0, -9.81]):
-            parts.append("gravity=(" + ", ".join(f"{x:g}" for x in self.gravity) + ")")
-        if self.surface_z is not None:
-            depth = "deep" if self.depth is None else f"depth {self.depth:g} m"
-            parts.append(f"surface z={self.surface_z:g} m, {depth}")
-        if self.current_profile is not None:
-            parts.append(f"{self.current_profile.kind} profile")
-        if self.waves:
-            parts.append(f"{len(self.waves)} wave{'s' if len(self.waves) > 1 else ''}")
-        off = [k for k in _SWITCHES if not getattr(self, k)]
-        if off:
-            parts.append("off: " + ", ".join(off))
+            parts.append("gravity=" + _vector_text(self.gravity))
+        parts += self._conditions()
         return f"Environment({', '.join(parts)})"
+
+
+def environment_fields(env: Environment | None) -> dict[str, Any]:
+    """The two keys every output that names a run's environment carries: ``environment``
+    (``describe()``) and ``environment_detail`` (``detail()``); None is vacuum."""
+    env = Environment.vacuum() if env is None else env
+    return {"environment": env.describe(), "environment_detail": env.detail()}
+
+
+def _vector_text(v: np.ndarray) -> str:
+    """``(0, 0.5, 0)``: a 3-vector as the descriptions write it."""
+    return "(" + ", ".join(f"{x:g}" for x in v) + ")"
 
 
 _FIELDS = tuple(f.name for f in dataclasses.fields(Environment))

@@ -191,7 +191,7 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
     """
     from hydroarm.dynamics.api import inverse_dynamics_details
     from hydroarm.hydro.breakdown import EFFECTS, hydro_breakdown
-    from hydroarm.hydro.environment import Environment
+    from hydroarm.hydro.environment import Environment, environment_fields
 
     t0 = time.perf_counter()
     model, env, base = sc.model, sc.environment, sc.base
@@ -229,7 +229,7 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
     ]
     meta = {
         "scenario": sc.data,
-        "environment": "vacuum" if env is None else env.name,
+        **environment_fields(env),
         "effort_limits": [float(x) if np.isfinite(x) else None for x in P.tau_max],
         "timings_s": {"inverse_dynamics": t1 - t0},
         "mode": "prescribed",

@@ -503,7 +503,9 @@ class Result(PickleByFields):
     def summary(self) -> dict[str, Any]:
         """The run in numbers, as plain strict-JSON data (non-finite numbers as None): per
         joint tracking rms/max and final error (rad / m), peak |τ| and its share of the
-        effort limit (if meta has them), energy numbers (J) when recorded, event counts."""
+        effort limit (if meta has them), energy numbers (J) when recorded, event counts; the
+        environment (its description and detail, hydro/environment.py ``environment_fields``)
+        when meta records it."""
         trms, tmax, trow = self._tracking
         _, pmax, prow = self._peak
         limits = self.effort_limits
@@ -541,6 +543,7 @@ class Result(PickleByFields):
             "t_start_s": float(self.t[0]) if self.samples else None,
             "t_end_s": float(self.t[-1]) if self.samples else None,
             "duration_s": self.duration,
+            **{k: self.meta[k] for k in ("environment", "environment_detail") if k in self.meta},
             "joints": joints,
             "events": {
                 "count": len(self.events),

@@ -355,7 +355,7 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
     ``status`` and ``message`` as Result's (0: the run reached its end, -1: it diverged)."""
     from hydroarm.dynamics.api import forward_dynamics, inverse_dynamics_details
     from hydroarm.hydro.breakdown import hydro_breakdown
-    from hydroarm.hydro.environment import Environment
+    from hydroarm.hydro.environment import Environment, environment_fields
     from hydroarm.sim.events import Event
     from hydroarm.sim.loop_nb import EV_LIMIT
     from hydroarm.sim.result import Result
@@ -398,7 +398,7 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
     P = model.packed
     meta = {
         "scenario": sc.data if hasattr(sc, "data") else {},
-        "environment": "vacuum" if env is None else env.name,
+        **environment_fields(env),
         "effort_limits": [float(x) if np.isfinite(x) else None for x in P.tau_max],
         "timings_s": timings,
         "stop_torque_peak": np.abs(STOP).max(axis=0).tolist() if T else [0.0] * n,
