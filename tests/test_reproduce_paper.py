@@ -76,23 +76,31 @@ def _column(path: Path, column: str) -> np.ndarray:
     return np.array([float(row[k]) for row in rows[1:]])
 
 
-def _stat(base: Path, source: str, column: str, stat: str) -> float:
+def _stat(base: Path, source: str, column: str, stat: str, row: str = "") -> float:
     if stat in ("difference", "ratio"):
         a, b = (_stat(base, s, column, "max_abs") for s in source.split("|"))
         return b - a if stat == "difference" else b / a
+    if source.endswith("result.npz"):  # the saved meta, at a dotted key
+        assert stat == "value" and column.startswith("meta.")
+        with np.load(base / source) as d:
+            return _dotted(json.loads(str(d["meta_json"])), column.removeprefix("meta."))
     x = _column(base / source, column)
     return {"max_abs": lambda: float(np.abs(x).max()), "last": lambda: float(x[-1]),
-            "count": lambda: float(x.size)}[stat]()  # fmt: skip
+            "first": lambda: float(x[0]), "change": lambda: float(x[-1] - x[0]),
+            "row": lambda: float(x[int(row)]), "count": lambda: float(x.size)}[stat]()  # fmt: skip
+
+
+def _dotted(node, key: str) -> float:
+    for part in key.split("."):
+        node = node[int(part)] if isinstance(node, list) else node[part]
+    return float(node)
 
 
 def _model_value(ref: str, key: str) -> float:
     from hydroarm import load_model
     from hydroarm.cli.model_cmd import model_summary
 
-    node = model_summary(load_model(ref))
-    for part in key.split("."):
-        node = node[int(part)] if isinstance(node, list) else node[part]
-    return float(node)
+    return _dotted(model_summary(load_model(ref)), key)
 
 
 def check_page(base: Path, text: str, figures_dir: Path | None = None) -> Page:
@@ -123,7 +131,11 @@ def check_page(base: Path, text: str, figures_dir: Path | None = None) -> Page:
             assert stat == "value"
             assert value == _model_value(source.removeprefix("model:"), column), (source, column)
         else:
-            assert value == _stat(base, source, column, stat), (source, column, stat)
+            assert value == _stat(base, source, column, stat, c.get("data-row", "")), (
+                source,
+                column,
+                stat,
+            )
         shown = float(c["text"])
         scale = float(c.get("data-scale", 1.0))
         assert shown == pytest.approx(value * scale, rel=1e-4, abs=1e-12), c

@@ -70,6 +70,13 @@ def _scaled_overrides(name: str, overrides: tuple[str, ...], scale: float) -> li
     return items + [f"duration={duration!r}"]
 
 
+def is_paper_reproduction(runs) -> bool:
+    """Whether saved ``runs`` (viz.report.collect_runs) are a reproduce-paper folder: every
+    run of PAPER_RUNS in its folder, made from its built-in scenario."""
+    names = {r.folder: r.name for r in runs}
+    return all(names.get(key) == name for key, name, _ in PAPER_RUNS)
+
+
 def _run_summary(result, directory: Path) -> dict:
     """The JSON summary of one run saved in ``directory``."""
     return {
@@ -147,6 +154,7 @@ def reproduce_paper_command(
             out_dir / REPORT_FILE,
             progress=lambda f: bar.step("drawing the figures", n + f),
             svg=svg,
+            paper=True,
         )
         figures = write_figures(rendered, out_dir / "figures")
     finally:
@@ -183,15 +191,18 @@ def reproduce_paper_command(
 @json_option
 def report_command(result_dir: Path, out_file: Path | None, as_json: bool) -> None:
     """Build the self-contained HTML report of RESULT_DIR: a run saved by `hydroarm simulate`
-    or a `hydroarm reproduce-paper` folder (every subfolder holding a saved run). Figures are
-    drawn anew from the saved data and embedded in the page."""
+    or a folder of runs (every subfolder holding a saved run). The page describes the runs:
+    their environment, model (every body, segment, payload and armature), controller, events,
+    energy, torques and figures; a `hydroarm reproduce-paper` folder gets that command's page,
+    with the paper's errata and caption reading. Figures are drawn anew from the saved data and
+    embedded in the page."""
     from hydroarm.viz.report import REPORT_FILE, collect_runs, write_report
 
     runs = collect_runs(result_dir)
     out = out_file if out_file is not None else result_dir / REPORT_FILE
     if out.parent and not out.parent.is_dir():
         raise InputError(f"{out}: its folder {out.parent} does not exist")
-    path, rendered = write_report(runs, out)
+    path, rendered = write_report(runs, out, paper=is_paper_reproduction(runs))
     if as_json:
         emit_json(
             {

@@ -172,7 +172,8 @@ class Run:
 
     @property
     def environment(self) -> str:
-        """The environment's name ("vacuum", "seawater 15 C", …)."""
+        """The environment's description ("vacuum", "seawater 15 °C, current (0, 0.5, 0) m/s",
+        …: hydro/environment.py ``Environment.describe``)."""
         return str(self.result.meta.get("environment", "vacuum"))
 
     @property
@@ -469,6 +470,14 @@ def breakdown_figure(run: Run):
 
 
 # ------------------------------------------------------------------------------ the set
+def _sides(dry: Run | None, wet: Run | None) -> str:
+    """What a dry-solid, wet-dashed figure's lines are: "solid: vacuum; dashed: seawater 15 °C"
+    for both, "in seawater 15 °C" for one."""
+    if dry is not None and wet is not None:
+        return f"solid: {dry.environment}; dashed: {wet.environment}"
+    return f"in {(dry or wet).environment}"
+
+
 @dataclass(frozen=True)
 class FigureSpec:
     """A figure to draw: file ``stem``, report ``caption``, ``make()`` → Figure."""
@@ -583,8 +592,8 @@ def figure_specs(runs: Sequence[Run]) -> list[FigureSpec]:
         specs.append(
             FigureSpec(
                 f"{g.slug}_torques",
-                f"{label}: joint torques, {torque_note}solid {dry.environment if dry else '—'}, "
-                f"dashed {wet.environment if wet else '—'}. Runs {keys}.",
+                f"{label}: joint torques, {torque_note}{_sides(dry, wet)}. "
+                f"Run{'s' if dry and wet else ''} {keys}.",
                 lambda d=dry, w=wet, t=title: torque_figure(d, w, t),
             )
         )

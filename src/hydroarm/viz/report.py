@@ -1,20 +1,27 @@
 """The report: one self-contained HTML page of saved runs (``hydroarm report``,
 ``hydroarm reproduce-paper``).
 
-The page holds the figures (hydroarm.viz.paper_figures) embedded as ``data:image/png;base64``
-URIs, the runs, a summary of the peak joint torques with and without water, the torque by
-effect, the reaction wrenches, the model's parameters, every run's scenario as TOML, the
-paper's errata with what hydroarm does instead, and hydroarm's reading of the Section VII
-captions. It is written by hand (no template engine); every text that comes from a file is
-escaped with ``html.escape``; the page is written atomically and carries no date, so the same
-saved runs give the same page byte for byte.
+The page describes the runs it is made from: its title names them; it holds the runs, each
+run's environment (the current, its profile, the free surface, the waves), the model (every
+joint with its friction and motor armature, every body with the payload, every hydrodynamic
+segment of every body), the controller, the events, the energy, the torque by effect, the
+reaction wrenches, the figures (hydroarm.viz.paper_figures) embedded as
+``data:image/png;base64`` URIs and every run's scenario as TOML. Runs of one scenario with and
+without water add a table of their peak torques side by side. Only the paper's reproduction
+(``paper=True``, hydroarm reproduce-paper) adds the paper's errata with what hydroarm does
+instead and hydroarm's reading of the Section VII captions. It is written by hand (no
+template engine); every text that comes from a file is escaped with ``html.escape``; the page
+is written atomically and carries no date, so the same saved runs give the same page byte for
+byte.
 
 Every number in a table is a cell ``<td class="num" data-value="…">`` whose other attributes
 say where the number comes from, so that anyone (and the tests) can check it against the saved
-files: ``data-source`` (a CSV file relative to the report's folder, or ``model:<ref>``),
-``data-column`` (the CSV column, or the model summary's dotted key), ``data-stat``
-(``max_abs``, ``last``, ``count`` or ``value``; ``difference`` and ``ratio`` of two sources
-``a|b``: stat(b) − stat(a), stat(b) / stat(a)) and ``data-scale`` (display = value · scale).
+files: ``data-source`` (a file relative to the report's folder, or ``model:<ref>``),
+``data-column`` (the CSV column; the model summary's, summary.json's or, for result.npz, the
+saved meta's dotted key ``meta.…``), ``data-stat`` (``max_abs``, ``first``, ``last``,
+``change`` (last − first), ``count``, ``row`` (the row ``data-row`` of the column) or
+``value`` (of a dotted key); ``difference`` and ``ratio`` of two sources ``a|b``: stat(b) −
+stat(a), stat(b) / stat(a)) and ``data-scale`` (display = value · scale).
 """
 
 from __future__ import annotations
@@ -163,15 +170,18 @@ def _num(
     stat: str,
     scale: float = 1.0,
     digits: int = 5,
+    row: int | None = None,
 ) -> _Num:
     """A numeric cell: the value shown with ``digits`` significant digits (times ``scale``; a
     numerical zero of its column as 0, see format_number), its exact value and provenance in
-    data attributes (module docstring)."""
+    data attributes (module docstring; ``row`` for the stat ``row``)."""
     value = float(value)
     attrs = (
         f'data-value="{value!r}" data-source="{_e(source)}" data-column="{_e(column)}" '
         f'data-stat="{stat}"'
     )
+    if row is not None:
+        attrs += f' data-row="{row}"'
     if scale != 1.0:
         attrs += f' data-scale="{scale!r}"'
     return _Num(value * scale, attrs, digits)
@@ -370,7 +380,9 @@ def _wrench_table(runs: Sequence[Run]) -> str:
 
 
 def _model_tables(ref: str) -> str:
-    """The model's joints and links, every number from hydroarm model show's summary."""
+    """The model's joints (with friction and motor armature), its bodies (every link and the
+    payload) and every hydrodynamic segment of every body, every number from hydroarm model
+    show's summary."""
     from hydroarm.cli.model_cmd import model_summary
     from hydroarm.model.loader import load_model
 
@@ -395,6 +407,8 @@ def _model_tables(ref: str) -> str:
             )
         for key in ("viscous", "coulomb", "epsilon"):
             cells.append(_num(j["friction"][key], src, f"joints.{i}.friction.{key}", "value"))
+        for key in ("rotor_inertia", "gear_ratio", "armature"):
+            cells.append(_num(j["motor"][key], src, f"joints.{i}.motor.{key}", "value"))
         rows.append(cells)
     out.append(
         _table(
@@ -413,34 +427,37 @@ def _model_tables(ref: str) -> str:
                 "viscous [N·m·s/rad]",
                 "Coulomb [N·m]",
                 "ε [rad/s]",
+                "rotor inertia [kg·m²]",
+                "gear ratio",
+                "armature [kg·m²]",
             ],
             rows,
             "model-joints",
         )
     )
+    bodies = [(f"links.{i}", "link", b) for i, b in enumerate(m["links"])]
+    if m["payload"] is not None:
+        bodies.append(("payload", "payload", m["payload"]))
     rows = []
-    for i, b in enumerate(m["links"]):
-        cells = [b["name"], _num(b["mass_kg"], src, f"links.{i}.mass_kg", "value")]
-        cells += [_num(b["com_m"][c], src, f"links.{i}.com_m.{c}", "value") for c in range(3)]
+    for key, what, b in bodies:
+        cells = [b["name"], what, _num(b["mass_kg"], src, f"{key}.mass_kg", "value")]
+        cells += [_num(b["com_m"][c], src, f"{key}.com_m.{c}", "value") for c in range(3)]
         cells += [
-            _num(b["inertia_kg_m2"][k], src, f"links.{i}.inertia_kg_m2.{k}", "value")
+            _num(b["inertia_kg_m2"][k], src, f"{key}.inertia_kg_m2.{k}", "value")
             for k in ("ixx", "iyy", "izz")
         ]
-        cells.append(_num(b["buoyancy_volume_m3"], src, f"links.{i}.buoyancy_volume_m3", "value"))
+        cells.append(_num(b["buoyancy_volume_m3"], src, f"{key}.buoyancy_volume_m3", "value"))
         cells += [
-            _num(b["center_of_buoyancy_m"][c], src, f"links.{i}.center_of_buoyancy_m.{c}", "value")
+            _num(b["center_of_buoyancy_m"][c], src, f"{key}.center_of_buoyancy_m.{c}", "value")
             for c in range(3)
         ]
-        segs = b["segments"]
-        for key in ("diameter_m", "length_m", "ca"):
-            cells.append(
-                _num(segs[0][key], src, f"links.{i}.segments.0.{key}", "value") if segs else "—"
-            )
+        cells.append(str(len(b["segments"])))
         rows.append(cells)
     out.append(
         _table(
             [
-                "link",
+                "body",
+                "kind",
                 "mass [kg]",
                 "CoM x [m]",
                 "CoM y [m]",
@@ -452,20 +469,194 @@ def _model_tables(ref: str) -> str:
                 "CoB x [m]",
                 "CoB y [m]",
                 "CoB z [m]",
-                "cylinder D [m]",
-                "cylinder L [m]",
-                "C_a",
+                "segments",
             ],
             rows,
             "model-links",
         )
     )
+    rows = []
+    for key, what, b in bodies:
+        for k, seg in enumerate(b["segments"]):
+            sk = f"{key}.segments.{k}"
+            cells: list[str | _Num] = [f"{what} {b['name']}", str(k)]
+            cells += [_num(seg["start_m"][c], src, f"{sk}.start_m.{c}", "value") for c in range(3)]
+            cells += [_num(seg["end_m"][c], src, f"{sk}.end_m.{c}", "value") for c in range(3)]
+            for name in ("diameter_m", "length_m", "volume_m3", "ca", "ca_axial"):
+                cells.append(_num(seg[name], src, f"{sk}.{name}", "value"))
+            drag = seg["drag"]
+            cd = drag.get("cd")
+            cells.append(drag["model"])
+            cells.append(_num(cd, src, f"{sk}.drag.cd", "value") if isinstance(cd, float) else "—")
+            rows.append(cells)
+    if rows:
+        out.append(
+            _table(
+                [
+                    "body",
+                    "segment",
+                    "start x [m]",
+                    "start y [m]",
+                    "start z [m]",
+                    "end x [m]",
+                    "end y [m]",
+                    "end z [m]",
+                    "D [m]",
+                    "L [m]",
+                    "volume [m³]",
+                    "C_a",
+                    "C_a axial",
+                    "drag model",
+                    "C_d",
+                ],
+                rows,
+                "model-segments",
+            )
+        )
     out.append(
-        "<p class='note'>Link frames are DH frames (standard DH: at the distal joint); the "
-        "inertia is about the centre of mass in link-frame axes; the cylinder is the link's "
-        "first hydrodynamic segment (strip theory).</p>"
+        "<p class='note'>Link frames are DH frames (standard DH: at the distal joint) or the "
+        "joints' own placements; the inertia is about the centre of mass in body-frame axes; a "
+        "payload is merged into the last link; the segments are the bodies' hydrodynamic "
+        "cylinders (strip theory), in body-frame coordinates; armature = rotor inertia × gear "
+        "ratio², added to the joint's mass-matrix diagonal.</p>"
     )
     return "".join(out)
+
+
+def _meta_num(run: Run, key: str, scale: float = 1.0) -> _Num | str:
+    """A number of the run's saved meta (result.npz) at the dotted ``key``, or "—" when it is
+    not recorded or not a number."""
+    node: Any = run.result.meta
+    for part in key.split("."):
+        if isinstance(node, list) and part.isdigit() and int(part) < len(node):
+            node = node[int(part)]
+        elif isinstance(node, dict) and part in node:
+            node = node[part]
+        else:
+            return "—"
+    if isinstance(node, bool) or not isinstance(node, int | float):
+        return "—"
+    return _num(node, _src(run, "result.npz"), f"meta.{key}", "value", scale)
+
+
+def _environment_table(runs: Sequence[Run]) -> str:
+    """Each run's environment: its description, the fluid, the current, the free surface and
+    the waves (the saved meta's environment_detail)."""
+    rows = []
+    for run in runs:
+        d = run.result.meta.get("environment_detail")
+        d = d if isinstance(d, dict) else {}
+        key = "environment_detail"
+        prof = d.get("current_profile")
+        waves = d.get("waves") or []
+        rows.append(
+            [
+                run.key,
+                run.environment,
+                _meta_num(run, f"{key}.density_kg_m3"),
+                _meta_num(run, f"{key}.viscosity_m2_s"),
+                *(_meta_num(run, f"{key}.current_m_s.{c}") for c in range(3)),
+                "yes" if d.get("current_schedule") else "no",
+                "—" if not isinstance(prof, dict) else str(prof.get("kind", "—")),
+                _meta_num(run, f"{key}.surface_z_m"),
+                _meta_num(run, f"{key}.depth_m"),
+                str(len(waves)),
+                ", ".join(d.get("effects_off") or []) or "—",
+            ]
+        )
+    header = [
+        "run",
+        "environment",
+        "ρ [kg/m³]",
+        "ν [m²/s]",
+        "current x [m/s]",
+        "current y [m/s]",
+        "current z [m/s]",
+        "scheduled",
+        "profile",
+        "surface z [m]",
+        "depth [m]",
+        "waves",
+        "effects off",
+    ]
+    return _table(header, rows, "environment")
+
+
+def _controller_tables(runs: Sequence[Run]) -> str:
+    """Each run's controller as its scenario gives it: one row per key, a value per joint for
+    the per-joint keys (gains)."""
+    out = []
+    for run in runs:
+        ctrl = run.scenario.get("controller")
+        if run.mode == "prescribed" or not isinstance(ctrl, dict):
+            what = (
+                "the motion is prescribed (no controller)"
+                if run.mode == "prescribed"
+                else ("no controller recorded")
+            )
+            out.append(f"<h3>{_e(run.key)}</h3><p>{_e(what)}.</p>")
+            continue
+        names = run.result.joint_names
+        rows = []
+        for k, v in ctrl.items():
+            key = f"scenario.controller.{k}"
+            if isinstance(v, list) and len(v) == run.result.n:
+                rows.append([k, *(_meta_num(run, f"{key}.{j}") for j in range(len(v)))])
+            elif isinstance(v, int | float) and not isinstance(v, bool):
+                rows.append([k, _meta_num(run, key), *([""] * (len(names) - 1))])
+            else:
+                text = str(v).lower() if isinstance(v, bool) else str(v)
+                rows.append([k, text, *([""] * (len(names) - 1))])
+        out.append(f"<h3>{_e(run.key)}</h3>")
+        out.append(_table(["key", *names], rows, "controller"))
+    return "".join(out)
+
+
+#: At most this many events of one run are listed (events.csv has all of them).
+MAX_EVENT_ROWS = 50
+
+
+def _events_table(runs: Sequence[Run]) -> str:
+    """The events of every run (joint limits, saturation, divergence), in time order."""
+    rows = []
+    notes = []
+    for run in runs:
+        r = run.result
+        for k, ev in enumerate(r.events[:MAX_EVENT_ROWS]):
+            joint = "" if ev.joint is None else r.joint_names[ev.joint]
+            t = _num(ev.time, _src(run, "events.csv"), "time [s]", "row", row=k)
+            rows.append([run.key, t, ev.kind, joint, ev.message])
+        if len(r.events) > MAX_EVENT_ROWS:
+            more = len(r.events) - MAX_EVENT_ROWS
+            notes.append(f"run {run.key}: {more} more in {_src(run, 'events.csv')}")
+    if not rows:
+        return "<p>No events in any run.</p>"
+    note = f"<p class='note'>{_e('; '.join(notes))}.</p>" if notes else ""
+    return _table(["run", "t [s]", "kind", "joint", "message"], rows, "events") + note
+
+
+def _energy_table(runs: Sequence[Run]) -> str:
+    """Each recorded energy series (J) of every run: start, end and change."""
+    rows = []
+    for run in runs:
+        src = _src(run, "energy.csv")
+        for k, v in run.result.energy.items():
+            col = f"{k} [J]"
+            if not v.size or not (np.isfinite(v[0]) and np.isfinite(v[-1])):
+                continue
+            a, b = float(v[0]), float(v[-1])
+            rows.append(
+                [
+                    run.key,
+                    k.replace("_", " "),
+                    _num(a, src, col, "first"),
+                    _num(b, src, col, "last"),
+                    _num(b - a, src, col, "change"),
+                ]
+            )
+    if not rows:
+        return "<p>No energy recorded.</p>"
+    return _table(["run", "series", "start [J]", "end [J]", "change [J]"], rows, "energy")
 
 
 def _errata_table() -> str:
@@ -500,8 +691,26 @@ def _figure_html(r: Rendered) -> str:
 
 
 # ------------------------------------------------------------------------------ the page
-def report_html(runs: Sequence[Run], rendered: Sequence[Rendered], title: str) -> str:
-    """The page (module docstring) of ``runs`` with the figures ``rendered``."""
+def report_title(runs: Sequence[Run]) -> str:
+    """The page's title: the run it describes (its label and environment), or the runs."""
+    from hydroarm.sim.result import run_label
+
+    labels = [run_label(r.result.model_name, r.result.scenario_name) or r.key for r in runs]
+    if len(runs) == 1:
+        return f"hydroarm report: {labels[0]} in {runs[0].environment}"
+    names = ", ".join(labels[:4]) + (", …" if len(labels) > 4 else "")
+    return f"hydroarm report: {len(runs)} runs ({names})"
+
+
+#: The title of the paper's reproduction (hydroarm reproduce-paper).
+PAPER_TITLE = "hydroarm: the paper reproduced"
+
+
+def report_html(
+    runs: Sequence[Run], rendered: Sequence[Rendered], title: str, paper: bool = False
+) -> str:
+    """The page (module docstring) of ``runs`` with the figures ``rendered``; ``paper`` adds
+    the paper's reference, errata and caption reading (hydroarm reproduce-paper)."""
     import tomli_w
 
     from hydroarm import __version__
@@ -510,12 +719,19 @@ def report_html(runs: Sequence[Run], rendered: Sequence[Rendered], title: str) -
     runs = [r for g in groups for r in g.runs]  # the paper's order: Table I, ADAMS, the rest
     sections: list[tuple[str, str, str]] = []
     sections.append(("runs", "Runs", _runs_table(runs)))
-    peaks = (
-        "<p>Peak |τ| over each run (N·m), without water (vacuum or air) and with water, for the "
-        "same prescribed or commanded motion. 'with − without' is the water's share.</p>"
-        + _peak_table(groups)
-    )
-    sections.append(("peaks", "Peak joint torques with and without water", peaks))
+    sections.append(("environment", "Environment", _environment_table(runs)))
+    models = sorted({str(run.scenario.get("model", run.result.model_name)) for run in runs})
+    sections.append(("model", "Model parameters", "".join(_model_tables(m) for m in models)))
+    sections.append(("controller", "Controller", _controller_tables(runs)))
+    sections.append(("events", "Events", _events_table(runs)))
+    sections.append(("energy", "Energy", _energy_table(runs)))
+    if any(g.dry and g.wet for g in groups):
+        peaks = (
+            "<p>Peak |τ| over each run (N·m), without water (vacuum or air) and with water, for "
+            "the same prescribed or commanded motion. 'with − without' is the water's share.</p>"
+            + _peak_table(groups)
+        )
+        sections.append(("peaks", "Peak joint torques with and without water", peaks))
     eff = []
     for g in groups:
         run = g.wet[0] if g.wet else g.dry[0]
@@ -527,8 +743,6 @@ def report_html(runs: Sequence[Run], rendered: Sequence[Rendered], title: str) -
     sections.append(("wrenches", "Peak reaction wrenches", _wrench_table(runs)))
     figs = "".join(_figure_html(r) for r in rendered) or "<p>No figures.</p>"
     sections.append(("figures", "Figures", figs))
-    models = sorted({str(run.scenario.get("model", run.result.model_name)) for run in runs})
-    sections.append(("model", "Model parameters", "".join(_model_tables(m) for m in models)))
     scen = []
     for run in runs:
         try:
@@ -538,25 +752,28 @@ def report_html(runs: Sequence[Run], rendered: Sequence[Rendered], title: str) -
         desc = run.scenario.get("description", "")
         scen.append(f"<h3>{_e(run.key)}</h3><p>{_e(desc)}</p><pre>{_e(text)}</pre>")
     sections.append(("scenarios", "Scenario definitions", "".join(scen)))
-    sections.append(
-        ("errata", "The paper's errata, and what hydroarm does instead", _errata_table())
-    )
-    sections.append(
-        (
-            "reading",
-            "Section VII (Figs 7-19): hydroarm's reading of the captions",
-            "<p>The adams scenario reconstructs Section VII (docs/seed-arm.md). Figs 7-18 are read "
-            "as the complete set part 2 / part 3 × position / velocity / acceleration × X / Y; "
-            "'Part N' as link N.</p>" + _reading_table(),
+    if paper:
+        sections.append(
+            ("errata", "The paper's errata, and what hydroarm does instead", _errata_table())
         )
-    )
+        sections.append(
+            (
+                "reading",
+                "Section VII (Figs 7-19): hydroarm's reading of the captions",
+                "<p>The adams scenario reconstructs Section VII (docs/seed-arm.md). Figs 7-18 are "
+                "read as the complete set part 2 / part 3 × position / velocity / acceleration × "
+                "X / Y; 'Part N' as link N.</p>" + _reading_table(),
+            )
+        )
     nav = "".join(f'<li><a href="#{k}">{_e(h)}</a></li>' for k, h, _ in sections)
     body = "".join(f'<section id="{k}"><h2>{_e(h)}</h2>{c}</section>' for k, h, c in sections)
-    intro = (
-        f"<p>Made by hydroarm {_e(__version__)} from {len(runs)} saved run(s). The paper: "
-        "R. Li, A. P. Anvar, A. M. Anvar, T.-F. Lu, “Dynamic Modeling of Underwater "
-        "Manipulator and its Simulation”.</p>"
-    )
+    intro = f"<p>Made by hydroarm {_e(__version__)} from {len(runs)} saved run(s)."
+    if paper:
+        intro += (
+            " The paper: R. Li, A. P. Anvar, A. M. Anvar, T.-F. Lu, “Dynamic Modeling of "
+            "Underwater Manipulator and its Simulation”."
+        )
+    intro += "</p>"
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         f"<title>{_e(title)}</title><style>{_CSS}</style></head><body>"
@@ -568,25 +785,32 @@ def write_report(
     runs: Sequence[Run],
     path: str | os.PathLike,
     rendered: Sequence[Rendered] | None = None,
-    title: str = "hydroarm: the paper reproduced",
+    title: str | None = None,
     progress: Callable[[float], None] | None = None,
     svg: bool = False,
+    paper: bool = False,
 ) -> tuple[Path, list[Rendered]]:
     """Render the figures of ``runs`` (unless ``rendered`` is given; with ``svg`` also as SVG)
-    and write the page to ``path`` atomically; returns (path, the rendered figures)."""
+    and write the page to ``path`` atomically; returns (path, the rendered figures). The
+    title is ``title``, else PAPER_TITLE with ``paper`` (the paper's errata and captions
+    included), else ``report_title(runs)``."""
     figs = list(rendered or ()) or render_figures(runs, svg=svg, progress=progress)
+    if title is None:
+        title = PAPER_TITLE if paper else report_title(runs)
     out = Path(path)
-    write_atomic(out, report_html(runs, figs, title))
+    write_atomic(out, report_html(runs, figs, title, paper))
     return out, figs
 
 
 __all__ = [
     "PAPER_ERRATA",
+    "PAPER_TITLE",
     "REPORT_FILE",
     "ZERO_ATOL",
     "ZERO_RTOL",
     "collect_runs",
     "format_number",
     "report_html",
+    "report_title",
     "write_report",
 ]
