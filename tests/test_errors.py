@@ -624,11 +624,17 @@ def test_the_cli_prints_one_line_per_scenario_problem(tmp_path):
     r = _cli("simulate", "--out", str(tmp_path), "--set", "duration=-1", "--set", "dt=-1")
     assert r.exit_code == 1
     lines = r.stderr.splitlines()
-    assert len(lines) == 2
-    assert lines[0].startswith("hydroarm: error: builtin:seed: duration: ")
-    assert lines[1].startswith("hydroarm: error: builtin:seed: dt: ")
+    assert len(lines) == 3
+    assert lines[0] == "hydroarm: error: builtin:seed:"
+    assert lines[1].startswith("  duration: ")
+    assert lines[2].startswith("  dt: ")
     doc = (DOCS / "errors.md").read_text(encoding="utf-8")
-    assert all(f"  {line}\n" in doc for line in lines)  # the example in docs/errors.md
+    assert "\n".join(f"  {line}" for line in lines) + "\n" in doc  # the example in docs/errors.md
+    r = _cli("simulate", "--out", str(tmp_path), "--set", "duration=-1")
+    assert r.stderr == (
+        "hydroarm: error: builtin:seed: duration: Input should be greater than 0 (got -1) "
+        "(from --set duration=-1)\n"
+    )
 
 
 def test_the_cli_prints_a_numerical_failure_in_one_line():
@@ -644,15 +650,29 @@ def test_error_lines_for_each_class():
 
     many = errors.ModelError([f"links[{k}].mass: must be >= 0" for k in range(25)], "a.toml")
     lines = error_lines(many)
-    assert len(lines) == MAX_PROBLEM_LINES + 1
-    assert lines[0] == "a.toml: links[0].mass: must be >= 0"
-    assert lines[-1] == "a.toml: 5 more problems; run 'hydroarm model check a.toml' for all of them"
+    assert len(lines) == 1 + MAX_PROBLEM_LINES + 1
+    assert lines[0] == "a.toml:"
+    assert lines[1] == "  links[0].mass: must be >= 0"
+    assert lines[-1] == "  5 more problems; run 'hydroarm model check a.toml' for all of them"
     grip = errors.GripScenarioError(["readout.bitz: unknown key", "controller: bad"], "g.toml")
-    assert error_lines(grip) == ["g.toml: readout.bitz: unknown key", "g.toml: controller: bad"]
+    assert error_lines(grip) == ["g.toml:", "  readout.bitz: unknown key", "  controller: bad"]
+    assert error_lines(errors.GripScenarioError(["controller: bad"], "g.toml")) == [
+        "g.toml: controller: bad"
+    ]
     assert error_lines(errors.ScenarioError([], "s.toml")) == ["s.toml: invalid scenario"]
+    assert error_lines(errors.ScenarioError(["a: x", "b: y"])) == [
+        "invalid scenario:",
+        "  a: x",
+        "  b: y",
+    ]
+    # a message of several lines (problems): one a line, the first after the prefix
+    assert error_lines(errors.InputError("Environment.density: bad\nEnvironment.drag: bad")) == [
+        "Environment.density: bad",
+        "  Environment.drag: bad",
+    ]
     for exc in (
         errors.InputError("q[1] is nan (joint 2): states must be finite"),
-        errors.TrajectoryError("tf must be > 0 s,\ngot 0"),
+        errors.TrajectoryError("tf must be > 0 s, got 0"),
         errors.UnreachableError("target is 0.25 m beyond the reach", distance=0.25),
         errors.NumericalError("the dynamics produced a non-finite result"),
         errors.DivergenceError("scenario 'seed' diverged at t = 0.06 s", None),

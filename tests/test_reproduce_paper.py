@@ -160,7 +160,8 @@ def test_every_run_is_written_with_its_files(paper):
         peak = [float(np.abs(_column(folder / "torques.csv", f"tau joint{j} [N·m]")).max())
                 for j in (1, 2, 3)]  # fmt: skip
         assert s["peak_tau"] == peak
-    assert doc["runs"]["adams-seawater"]["environment"] == "seawater 15 C"
+    assert doc["runs"]["adams-seawater"]["environment"] == "seawater 15 °C"
+    assert doc["runs"]["adams-seawater"]["environment_detail"]["current_m_s"] == [0.0, 0.0, 0.0]
     assert doc["report"] == str(out / "report.html")
 
 

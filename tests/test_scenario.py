@@ -648,7 +648,7 @@ def test_override_errors_name_the_key_as_given():
     assert str(err).startswith("builtin:seed: controler: unknown key")
     assert str(err).endswith("(from --set controler.kp=[1,2,3])")
     err = scenario_error("seed", ["environment.densty=1000"])
-    assert "environment: unknown environment key 'densty'" in str(err)
+    assert "environment.densty: unknown environment key 'densty'" in str(err)
     assert "(from --set environment.densty=1000)" in str(err)
 
 

@@ -4,9 +4,10 @@ A new command is a function decorated with ``@cli.command()`` and ``@json_option
 of this package, imported in ``hydroarm/cli/__init__.py``. It loads models with :func:`load`,
 prints JSON with :func:`emit_json` and raises a class of hydroarm.errors (or a click exception
 for a malformed option) for bad input; :class:`HydroarmGroup` turns every such error into
-lines on stderr, ``hydroarm: error: <message>``: one line per problem of a ModelError,
-ScenarioError or GripScenarioError (each naming the file and key), one line for any other
-error; exit status 2 for usage errors and 1 for everything else (see docs/errors.md).
+lines on stderr, ``hydroarm: error: <message>``: a ModelError, ScenarioError or
+GripScenarioError with several problems as the file's header line and one indented line per
+problem (each naming its key), any other error as its message, a line of it a line (see
+error_lines); exit status 2 for usage errors and 1 for everything else (see docs/errors.md).
 """
 
 from __future__ import annotations
@@ -69,27 +70,46 @@ MAX_PROBLEM_LINES = 20
 
 
 def error_lines(exc: BaseException) -> list[str]:
-    """The lines ``hydroarm: error: ...`` shows for an expected error (without the prefix):
-    one per problem of a ModelError, ScenarioError or GripScenarioError, each prefixed with
-    the file (at most MAX_PROBLEM_LINES, then a count of the rest); one line otherwise."""
+    """The lines the command prints for an expected error; the first is printed after
+    ``hydroarm: error: ``, the others as they are (indented). A ModelError, ScenarioError or
+    GripScenarioError with one problem is one line, the file and the problem; with several,
+    the file as a header line and one indented line per problem (at most MAX_PROBLEM_LINES,
+    then a count of the rest). Any other error is its message, a line of it a line."""
     if not isinstance(exc, ModelError | ScenarioError):
-        return [error_message(exc)]
+        first, *rest = _message_lines(exc)
+        return [first, *(f"  {line}" for line in rest)]
     prefix = f"{exc.source}: " if exc.source else ""
     if not exc.problems:
         return [prefix + ("invalid model" if isinstance(exc, ModelError) else "invalid scenario")]
-    lines = [prefix + one_line(p) for p in exc.problems[:MAX_PROBLEM_LINES]]
-    rest = len(exc.problems) - len(lines)
+    if len(exc.problems) == 1:
+        return [prefix + one_line(exc.problems[0])]
+    what = "model" if isinstance(exc, ModelError) else "scenario"
+    lines = [f"{exc.source}:" if exc.source else f"invalid {what}:"]
+    lines += [f"  {one_line(p)}" for p in exc.problems[:MAX_PROBLEM_LINES]]
+    rest = len(exc.problems) - MAX_PROBLEM_LINES
     if rest > 0:
-        more = f"{prefix}{rest} more problem{'s' if rest > 1 else ''}"
+        more = f"  {rest} more problem{'s' if rest > 1 else ''}"
         if isinstance(exc, ModelError):
             more += f"; run '{PROG} model check {exc.source or 'FILE'}' for all of them"
         lines.append(more)
     return lines
 
 
+def _message_lines(exc: BaseException) -> list[str]:
+    """The lines of an error's message: a HydroarmError's own lines (each a problem), any
+    other error in one line (error_message)."""
+    if isinstance(exc, HydroarmError):
+        lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+        if len(lines) > 1:
+            return lines
+    return [error_message(exc)]
+
+
 def _fail(exc: BaseException, code: int) -> int:
-    for line in error_lines(exc):
-        click.echo(f"{PROG}: error: {line}", err=True)
+    first, *rest = error_lines(exc)
+    click.echo(f"{PROG}: error: {first}", err=True)
+    for line in rest:
+        click.echo(line, err=True)
     return code
 
 
@@ -97,7 +117,7 @@ _NoArgsIsHelpError = getattr(click.exceptions, "NoArgsIsHelpError", None)
 
 
 class HydroarmGroup(click.Group):
-    """The root group: runs click in non-standalone mode and reports errors in one line."""
+    """The root group: runs click in non-standalone mode and reports errors (error_lines)."""
 
     def main(  # type: ignore[override]
         self,

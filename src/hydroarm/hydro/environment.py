@@ -679,15 +679,27 @@ class Environment:
         """Build from plain types (e.g. a TOML table). Keys: the fields, or ``preset``
         ("vacuum", "air", "seawater", "freshwater") with ``temperature_c`` (water presets only)
         and any fields as overrides. Unknown keys and wrong types raise InputError naming the
-        key and ``source``."""
+        key and ``source``: every unknown key and every problem of the known ones, one a
+        line."""
         if not isinstance(d, Mapping):
             raise InputError(f"{source}: an environment must be a table of keys, got {d!r}")
         allowed = [*_FIELDS, "preset", "temperature_c"]
-        for key in d:
-            if key not in allowed:
-                raise InputError(
-                    f"{source}: unknown environment key {key!r}; allowed: {', '.join(allowed)}"
-                )
+        unknown = [
+            f"{source}: unknown environment key {key!r}; allowed: {', '.join(allowed)}"
+            for key in d
+            if key not in allowed
+        ]
+        if not unknown:
+            return cls._from_known(d, source)
+        try:
+            cls._from_known({k: v for k, v in d.items() if k in allowed}, source)
+        except InputError as e:
+            unknown += str(e).splitlines()
+        raise InputError("\n".join(unknown))
+
+    @classmethod
+    def _from_known(cls, d: Mapping[str, Any], source: str) -> Environment:
+        """``from_dict`` of a table without unknown keys."""
         preset = d.get("preset")
         if preset is not None and preset not in _PRESETS:
             raise InputError(
@@ -839,16 +851,19 @@ _FIELDS = tuple(f.name for f in dataclasses.fields(Environment))
 
 
 def _validate(obj: Environment, args: tuple, kwargs: dict[str, Any], source: str | None) -> None:
-    """Validate ``args``/``kwargs`` into the new ``obj`` (pydantic); a problem becomes one
-    InputError line: today's message for the field or rule at fault, and from a file (``source``
-    given) the key and the TOML type it must have."""
+    """Validate ``args``/``kwargs`` into the new ``obj`` (pydantic); every problem becomes one
+    line of the InputError: today's message for the field or rule at fault, and from a file
+    (``source`` given) the key and the TOML type it must have."""
     try:
         obj.__pydantic_validator__.validate_python(ArgsKwargs(args, kwargs), self_instance=obj)
     except ValidationError as err:
         errors = err.errors(include_url=False)
         # a wrong call (an unknown field, too many positions) before the values it shifted
         errors.sort(key=lambda e: not e["type"].startswith("unexpected_"))
-        raise InputError(_message(errors[0], source)) from None
+        if errors[0]["type"].startswith("unexpected_"):
+            errors = errors[:1]  # the values after it are shifted: their errors are not theirs
+        lines = dict.fromkeys(_message(e, source) for e in errors)  # in order, once each
+        raise InputError("\n".join(lines)) from None
 
 
 def _init(self: Environment, *args: Any, **kwargs: Any) -> None:

@@ -83,15 +83,26 @@ class _Problems:
     def __init__(self, source: str | None, overrides: Mapping[str, str] | None = None):
         self.source = source
         self.lines: list[str] = []
+        self.keys: list[str] = []
         self.overrides = dict(overrides or {})
+        #: top-level keys whose problems are already reported (later ones are not added)
+        self.skip: set[str] = set()
 
     def add(self, key: str, message: str) -> None:
+        if _top(key) in self.skip:
+            return
         line = f"{key}: {message}" if key else message
-        for okey, item in self.overrides.items():
-            if _related(key, okey):
-                line += f" (from --set {item})"
-                break
+        # the --set that set this value, else one that set a value inside it
+        related = [(okey, item) for okey, item in self.overrides.items() if _related(key, okey)]
+        related.sort(key=lambda o: not _related(key, o[0], inside=True))
+        if related:
+            line += f" (from --set {related[0][1]})"
         self.lines.append(line)
+        self.keys.append(key)
+
+    def has(self, top: str) -> bool:
+        """Whether a problem was added under the top-level key ``top``."""
+        return any(_top(k) == top for k in self.keys)
 
     def __bool__(self) -> bool:
         return bool(self.lines)
@@ -101,15 +112,21 @@ class _Problems:
             raise ScenarioError(self.lines, self.source)
 
 
-def _related(key: str, override_key: str) -> bool:
-    """Whether a problem at ``key`` concerns the value that ``--set override_key`` set."""
+def _top(key: str) -> str:
+    """The top-level key of a dotted key: ``controller`` of ``controller.kp[1]``."""
+    return re.split(r"[.\[]", key, maxsplit=1)[0]
+
+
+def _related(key: str, override_key: str, inside: bool = False) -> bool:
+    """Whether a problem at ``key`` concerns the value that ``--set override_key`` set (with
+    ``inside``: is in that value, not only around it)."""
     if not key:
         return False
 
     def under(a: str, b: str) -> bool:
         return a == b or a.startswith(b + ".") or a.startswith(b + "[")
 
-    return under(key, override_key) or under(override_key, key)
+    return under(key, override_key) or (not inside and under(override_key, key))
 
 
 def _loc_text(loc: tuple, prefix: str = "") -> str:
@@ -144,7 +161,20 @@ def _add_validation_errors(
             inp = e["input"]
             if not isinstance(inp, dict) and len(repr(inp)) < 60:
                 msg += f" (got {inp!r})"
+            msg += _list_hint(inp)
         P.add(key, msg)
+
+
+_BARE_LIST = re.compile(r"^\s*[^\s,\[\]]+(\s*,\s*[^\s,\[\]]+)+\s*,?\s*$")
+
+
+def _list_hint(value: Any) -> str:
+    """For a list written bare (``--set controller.kp=40,60,40,4`` gives the text
+    "40,60,40,4"): how to write it, "; write a list as [40,60,40,4]"; else ""."""
+    if not isinstance(value, str) or not _BARE_LIST.match(value):
+        return ""
+    items = [x.strip() for x in value.strip().rstrip(",").split(",")]
+    return f"; write a list as [{','.join(items)}]"
 
 
 # ---------------------------------------------------------------------------- overrides
@@ -319,12 +349,16 @@ class _Builder:
             spec = ScenarioFile.model_validate(raw)
         except ValidationError as err:
             _add_validation_errors(err, P)
+            spec = self._rest_of(err)
         traj_spec = self._trajectory_spec(raw.get("trajectory"))
-        P.raise_if_any()
+        if spec is None:
+            self._environment_alone()
+            P.raise_if_any()
         assert spec is not None
 
         model, model_ref = self._model(spec.model, "model")
-        P.raise_if_any()
+        if model is None:
+            P.raise_if_any()
         assert model is not None
         self.model, self.n = model, model.dof
 
@@ -332,7 +366,11 @@ class _Builder:
         base, base_data = self._base(spec.base)
         initial_q = self._vector(spec.initial, "q", "initial")
         initial_qd = self._vector(spec.initial, "qd", "initial", angles=False)
-        traj, traj_data = self._trajectory(traj_spec, spec.duration, initial_q, initial_qd)
+        traj, traj_data = (
+            self._trajectory(traj_spec, spec.duration, initial_q, initial_qd)
+            if traj_spec is not None
+            else (None, {})
+        )
         steps = self._steps(spec.duration, spec.dt)
         ctrl, ctrl_data = self._controller(spec.controller, spec.dt, model, env)
         name = spec.name if spec.name is not None else self.default_name
@@ -403,6 +441,32 @@ class _Builder:
             prescribed=PrescribedSpec(friction=bool(spec.prescribed.friction)),
         )
 
+    def _rest_of(self, err: ValidationError) -> ScenarioFile | None:
+        """The file without its tables and keys that failed ``err`` (their defaults instead),
+        so that the checks of the other tables, which need the model, still report their
+        problems with these; later problems of the failed keys are not added. None when what
+        failed is what every later check needs (the model, the mode, the duration or the
+        step), or the rest still fails."""
+        bad = {str(e["loc"][0]) for e in err.errors() if e["loc"]}
+        if not bad or bad & {"model", "mode", "duration", "dt"}:
+            return None
+        try:
+            spec = ScenarioFile.model_validate({k: v for k, v in self.raw.items() if k not in bad})
+        except ValidationError:
+            return None
+        self.P.skip |= bad
+        return spec
+
+    def _environment_alone(self) -> None:
+        """Check the environment table with the model, when the rest of the file cannot be:
+        its problems are reported with the others."""
+        ref = self.raw.get("model")
+        if not isinstance(ref, str) or not ref or self.P.has("model"):
+            return
+        model, _ = self._model(ref, "model")
+        if model is not None:
+            self._environment(self.raw.get("environment"), "environment", model)
+
     def _check_prescribed_start(
         self,
         traj: PiecewisePolynomial,
@@ -469,10 +533,12 @@ class _Builder:
             env = Environment.from_dict(value, source=key)
             env.check_for_model(model)
         except HydroarmError as e:
-            msg = str(e)
-            if msg.startswith(key + ": "):
-                msg = msg[len(key) + 2 :]
-            self.P.add(key, msg)
+            for msg in str(e).splitlines():  # one problem a line
+                msg = msg.removeprefix(key + ": ")
+                m = re.match(r"(unknown )?(?:environment )?key '([^'.]+)", msg)
+                if m and not m[1]:
+                    msg += _list_hint(value.get(m[2]))
+                self.P.add(f"{key}.{m[2]}" if m else key, msg)
             return None, value
         return (None if env == Environment.vacuum() else env), copy.deepcopy(value)
 
