@@ -224,3 +224,39 @@ def test_report_lists_events(tmp_path):
     rows = [c for c in page.cells if c["data-stat"] == "row"]
     assert rows and all(c["data-source"] == "events.csv" for c in rows)
     assert "joint_limit" in text
+
+
+def test_the_description_names_every_condition():
+    """docs/hydrodynamics.md's examples, and the schedule, tables, waves and switches."""
+    from hydroarm.hydro.environment import Environment
+
+    assert Environment.seawater(current=(0, 0.5, 0)).describe() == CURRENT
+    wavy = Environment.seawater(
+        surface_z=0.0,
+        depth=30.0,
+        current=(0.5, 0, 0),
+        current_profile={"kind": "power"},
+        waves=[{"height": 1.0, "period": 6.0, "direction_deg": 30}],
+    )
+    assert wavy.describe() == (
+        "seawater 15 °C, current (0.5, 0, 0) m/s with a power profile (exponent 0.1429), "
+        "free surface at z = 0 m, depth 30 m, 1 wave (H 1 m, T 6 s, heading 30°)"
+    )
+    gust = Environment.seawater(current=(0.3, 0, 0), current_schedule=((0, 5), (0, 1)))
+    assert gust.describe() == "seawater 15 °C, current (0.3, 0, 0) m/s scheduled in time"
+    assert gust.detail()["current_schedule"] == {"times": [0.0, 5.0], "scale": [0.0, 1.0]}
+    table = Environment.freshwater(
+        10,
+        surface_z=0.0,
+        current_profile={"kind": "table", "depth": [0, 10], "velocity": [[1, 0, 0], [0, 0, 0]]},
+        drag=False,
+    )
+    assert table.describe() == (
+        "freshwater 10 °C, current: a velocity table over 2 depths, free surface at z = 0 m, "
+        "deep water, off: drag"
+    )
+    assert Environment.vacuum().describe() == "vacuum"
+    assert Environment(density=1000.0).describe() == "fluid ρ = 1000 kg/m³"
+    still = Environment.seawater().detail()
+    assert still["current_m_s"] == [0.0, 0.0, 0.0] and still["effects_off"] == []
+    assert json.loads(json.dumps(wavy.detail()))["waves"][0]["height"] == 1.0
