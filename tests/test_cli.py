@@ -183,9 +183,10 @@ def test_show_broken_file_prints_one_line_per_problem(runner, tmp_path):
     r = run(runner, "model", "show", str(f))
     assert r.exit_code == 1
     lines = r.stderr.splitlines()
-    assert len(lines) == 3
-    assert all(line.startswith(f"hydroarm: error: {f}: links[") for line in lines)
-    assert lines == [f"hydroarm: error: {f}: {p}" for p in load_problems(f)]
+    assert len(lines) == 1 + 3  # the file's header line, then one line per problem
+    assert lines[0] == f"hydroarm: error: {f}:"
+    assert all(line.startswith("  links[") for line in lines[1:])
+    assert lines[1:] == [f"  {p}" for p in load_problems(f)]
 
 
 def load_problems(f) -> list[str]:

@@ -260,3 +260,14 @@ def test_the_description_names_every_condition():
     still = Environment.seawater().detail()
     assert still["current_m_s"] == [0.0, 0.0, 0.0] and still["effects_off"] == []
     assert json.loads(json.dumps(wavy.detail()))["waves"][0]["height"] == 1.0
+
+
+def test_the_simulation_figures_name_the_environment(saved):
+    from hydroarm.sim.result import Result
+    from hydroarm.viz.sim_plots import torque_by_effect_figure, torque_figure
+
+    r = Result.load(saved / "out")
+    for make in (torque_figure, torque_by_effect_figure):
+        lines = make(r)._suptitle.get_text().split("\n")
+        assert lines[0].startswith("current-check (model twolink): ")
+        assert lines[1] == CURRENT

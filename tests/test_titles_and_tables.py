@@ -34,9 +34,12 @@ def test_run_label_names_the_scenario_and_then_a_different_model():
     ],
 )
 def test_figure_titles(model, scenario, title):
-    fig = tracking_error_figure(_result(model, scenario))
-    assert fig._suptitle.get_text() == title
+    r = _result(model, scenario)
+    fig = tracking_error_figure(r)
+    assert fig._suptitle.get_text() == f"{title}\n{r.meta['environment']}"  # the environment
     assert "·" not in fig._suptitle.get_text()
+    bare = make_result(T=5, model_name=model, scenario_name=scenario, meta={})
+    assert tracking_error_figure(bare)._suptitle.get_text() == title  # none recorded
 
 
 def test_format_number_shows_a_numerical_zero_as_0():

@@ -462,10 +462,10 @@ def breakdown_figure(run: Run):
     from hydroarm.viz.sim_plots import torque_by_effect_figure
 
     fig = torque_by_effect_figure(run.result)
-    title = fig._suptitle.get_text()
-    first, _, rest = title.partition("\n")
+    first, *rest = fig._suptitle.get_text().split("\n")
     first = first.replace(": Joint torque by effect", f" in {run.environment}: torque by effect")
-    fig.suptitle(first + ("\n" + rest if rest else ""))
+    rest = [line for line in rest if line != run.environment]  # named on the first line
+    fig.suptitle("\n".join([first, *rest]))
     return fig
 
 

@@ -103,8 +103,12 @@ def _layout(fig, right_in: float = 0.0, bottom_in: float = 0.0) -> None:
 
 
 def _title(r: Result, what: str) -> str:
+    """The figure's title: the run and what is drawn, then the run's environment (its
+    description, when the run records it), then a partial run's end."""
     label = run_label(r.model_name, r.scenario_name)
     title = f"{label}: {what}" if label else what
+    if r.meta.get("environment"):
+        title += f"\n{r.meta['environment']}"
     if not r.complete:
         end = f"at t = {r.t[-1]:.4g} s" if r.samples else "before the first sample"
         title += f"\npartial run: stopped {end}"
