@@ -583,17 +583,14 @@ def _environment_table(runs: Sequence[Run]) -> str:
 
 
 def _controller_tables(runs: Sequence[Run]) -> str:
-    """Each run's controller as its scenario gives it: one row per key, a value per joint for
-    the per-joint keys (gains)."""
+    """Each run's controller as its scenario gives it: one row per key, its value, or a value
+    per joint for the per-joint keys (gains)."""
     out = []
     for run in runs:
         ctrl = run.scenario.get("controller")
         if run.mode == "prescribed" or not isinstance(ctrl, dict):
-            what = (
-                "the motion is prescribed (no controller)"
-                if run.mode == "prescribed"
-                else ("no controller recorded")
-            )
+            prescribed = run.mode == "prescribed"
+            what = "the motion is prescribed (no controller)" if prescribed else "not recorded"
             out.append(f"<h3>{_e(run.key)}</h3><p>{_e(what)}.</p>")
             continue
         names = run.result.joint_names
@@ -601,14 +598,15 @@ def _controller_tables(runs: Sequence[Run]) -> str:
         for k, v in ctrl.items():
             key = f"scenario.controller.{k}"
             if isinstance(v, list) and len(v) == run.result.n:
-                rows.append([k, *(_meta_num(run, f"{key}.{j}") for j in range(len(v)))])
-            elif isinstance(v, int | float) and not isinstance(v, bool):
-                rows.append([k, _meta_num(run, key), *([""] * (len(names) - 1))])
+                rows.append([k, "", *(_meta_num(run, f"{key}.{j}") for j in range(len(v)))])
+                continue
+            if isinstance(v, int | float) and not isinstance(v, bool):
+                value: str | _Num = _meta_num(run, key)
             else:
-                text = str(v).lower() if isinstance(v, bool) else str(v)
-                rows.append([k, text, *([""] * (len(names) - 1))])
+                value = str(v).lower() if isinstance(v, bool) else str(v)
+            rows.append([k, value, *([""] * len(names))])
         out.append(f"<h3>{_e(run.key)}</h3>")
-        out.append(_table(["key", *names], rows, "controller"))
+        out.append(_table(["key", "value", *names], rows, "controller"))
     return "".join(out)
 
 
