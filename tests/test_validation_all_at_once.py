@@ -121,3 +121,23 @@ def test_the_environment_reports_every_problem_one_a_line():
         "Environment.density must be a finite number >= 0 (kg/m³), got -1.0",
         "Environment.viscosity must be a finite number >= 0 (m²/s), got -2.0",
     ]
+
+
+def test_a_failed_limits_table_does_not_enforce_its_default():
+    # enforce = false with a typo beside it: the start outside the limits is not reported
+    # (the default enforce = true is not the file's), the typo is
+    got = problems("seed", ["limits.enforce=false", "limits.stifness=1", "initial.q=[0,3,0]"])
+    assert got == [
+        "limits.stifness: unknown key (not part of the scenario format; see "
+        "docs/scenario-format.md) (from --set limits.stifness=1)"
+    ]
+    # nor when the failed [limits] would enforce them: its problem is reported, not a guess
+    got = problems("seed", ["limits.stifness=1", "initial.q=[0,3,0]", "controller.kdd=1"])
+    assert got[0].startswith("controller.kdd: unknown key")
+    assert got[1].startswith("limits.stifness: unknown key")
+    assert len(got) == 2
+    # with a valid [limits] the start is checked against the limits beside another table's typo
+    got = problems("seed", ["initial.q=[0,3,0]", "controller.kdd=1"])
+    assert got[0].startswith("controller.kdd: unknown key")
+    assert got[1].startswith("initial.q[1]: 3 rad is outside the limits")
+    assert len(got) == 2

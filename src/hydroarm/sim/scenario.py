@@ -378,7 +378,8 @@ class _Builder:
         limits = LimitSpec(
             bool(spec.limits.enforce), float(spec.limits.stiffness), float(spec.limits.damping)
         )
-        if limits.enforce and initial_q is not None:
+        # (a [limits] table that failed is not known to enforce them)
+        if limits.enforce and "limits" not in P.skip and initial_q is not None:
             self._check_in_limits(np.asarray(initial_q), "initial.q")
         P.raise_if_any()
         assert traj is not None and ctrl is not None and out is not None
