@@ -628,7 +628,8 @@ class Result(PickleByFields):
         effort limit (if meta has them) with the time at the limit (limit_summary: under
         "saturation" for a simulated run, "beyond_effort_limit" for a prescribed one;
         ``within_effort_limit`` is false once the limit was reached), energy numbers (J) when
-        recorded, event counts."""
+        recorded, event counts; the environment (its description and detail,
+        hydro/environment.py ``environment_fields``) when meta records it."""
         trms, tmax, trow = self._tracking
         _, pmax, prow = self._peak
         limits = self.effort_limits
@@ -677,6 +678,7 @@ class Result(PickleByFields):
             "t_start_s": float(self.t[0]) if self.samples else None,
             "t_end_s": float(self.t[-1]) if self.samples else None,
             "duration_s": self.duration,
+            **{k: self.meta[k] for k in ("environment", "environment_detail") if k in self.meta},
             "joints": joints,
             "events": {
                 "count": len(self.events),
