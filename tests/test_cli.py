@@ -114,13 +114,13 @@ def test_show_totals_weight_in_water_and_armature(runner, tmp_path):
     volume = sum(math.pi * r**2 * L for r, L in ((0.05, 0.1), (0.035, 0.4), (0.03, 0.35)))
     assert s["total_volume_m3"] == pytest.approx(volume, rel=1e-12)
     w = s["in_water"]
-    assert w["environment"] == "seawater 15 C" and w["density_kg_m3"] == 1026.0
+    assert w["environment"] == "seawater 15 °C" and w["density_kg_m3"] == 1026.0
     assert w["gravity_m_s2"] == 9.81
     assert w["weight_in_water_N"] == pytest.approx((5.2 - 1026.0 * volume) * 9.81, rel=1e-12)
     assert w["weight_N"] - w["buoyancy_N"] == pytest.approx(w["weight_in_water_N"], rel=1e-12)
     out = run(runner, "model", "show", "seed").stdout
     assert "total volume     0.0033144 m³" in out
-    assert "weight in water  17.653 N in seawater 15 C" in out
+    assert "weight in water  17.653 N in seawater 15 °C" in out
     assert "armature [kg·m² or kg]" in out
 
     f = tmp_path / "geared.toml"
