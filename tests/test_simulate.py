@@ -92,7 +92,9 @@ def test_rk4_agrees_with_the_adaptive_integrator():
 
 
 def test_semi_implicit_euler_tracks_too():
-    r = simulate(hydroarm.load_scenario("seed", overrides=["integrator=euler"]))
+    # at rest joint 1's friction slope is past Euler's bound (dt·λ = 2.37 > 2): refused unless
+    # forced (tests/test_stiffness.py); away from rest it tracks all the same
+    r = simulate(hydroarm.load_scenario("seed", overrides=["integrator=euler", "force=true"]))
     assert np.abs(r.q[r.t >= 11.0] - THETA_F).max() <= 2e-3
 
 
@@ -119,6 +121,7 @@ def test_a_diverging_run_stops_with_a_clear_error_and_keeps_its_samples(tmp_path
         "output.rate_hz=50",
         "controller.kd=[400,400,400]",
         "controller.saturate=false",
+        "force=true",  # past the stiffness check (which refuses it), to see it diverge
     ]
     with pytest.raises(SimulationError) as info:
         simulate(hydroarm.load_scenario("seed", overrides=bad))

@@ -74,7 +74,7 @@ def _runs() -> None:
 
     for name, overrides in (
         ("seed", ["duration=0.02"]),
-        ("seed", ["duration=0.02", 'integrator="euler"']),
+        ("seed", ["duration=0.02", 'integrator="euler"', "force=true"]),  # too stiff at rest
         ("seed", ["duration=0.02", 'integrator="adaptive"']),
         ("trajectory", ["duration=0.05"]),
         ("adams", ["duration=0.05"]),

@@ -106,6 +106,12 @@ def _print_summary(result, out: Path, files: list[Path]) -> None:
     metavar="KEY=VALUE",
     help="Override a scenario field, e.g. --set controller.kp=[60,150,80] --set duration=2.",
 )
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Run a fixed-step scenario that the stiffness check refuses (as --set force=true); "
+    "steps whose local error estimate exceeds step_tolerance are reported as events.",
+)
 @click.option("--no-plots", is_flag=True, help="Write the data files only.")
 @click.option("--svg", is_flag=True, help="Also write the figures as SVG.")
 @json_option
@@ -113,6 +119,7 @@ def simulate_command(
     scenario: str,
     out_dir: Path | None,
     overrides: tuple[str, ...],
+    force: bool,
     no_plots: bool,
     svg: bool,
     as_json: bool,
@@ -124,10 +131,15 @@ def simulate_command(
     --set 'output.figures=["tracking_error","energy"]'.
 
     A diverging run stops with an error naming the time and the state; what was computed up to
-    then is written all the same.
+    then is written all the same. A fixed-step run too stiff for its step (a joint's friction,
+    damping or gains over its inertia beyond the integrator's stability bound) is refused with
+    the joint, the term and the fixes, unless --force.
     """
     from hydroarm.sim.simulate import SimulationError, simulate, warm_kernels
     from hydroarm.viz import sim_plots
+
+    if force:
+        overrides = (*overrides, "force=true")
 
     # One figure process (a one-worker pool), forked first: it reads and validates the
     # scenario file (pydantic) while this process loads the compiled kernels (Numba), then

@@ -1,8 +1,9 @@
 """``Event``: one thing that happened during a run, for simulations and grasps alike.
 
 A simulation records a joint entering its position limit ("joint_limit"), a saturated
-torque ("saturation") and a divergence ("diverged"); a grasp (hydroarm.sensors.gripper)
-records what its controller noticed ("contact", "gripped", "lock", "unlock", "slip",
+torque ("saturation"), a divergence ("diverged") and a fixed step whose local error estimate
+exceeds the scenario's step_tolerance ("step_error", docs/simulation.md); a grasp
+(hydroarm.sensors.gripper) records what its controller noticed ("contact", "gripped", "lock", "unlock", "slip",
 "recovered", "drop", "guard", "missed"). Times in s, forces in N, joints and fingers as
 0-based indices (None: not one joint or finger).
 """
@@ -16,7 +17,7 @@ from typing import Any
 from hydroarm.errors import InputError
 
 #: Event kinds of a simulation run (hydroarm.sim.result.Result.events).
-SIMULATION_EVENT_KINDS = ("joint_limit", "saturation", "diverged")
+SIMULATION_EVENT_KINDS = ("joint_limit", "saturation", "diverged", "step_error")
 #: Event kinds of a grasp (hydroarm.sensors.gripper.GripRun.events).
 GRIP_EVENT_KINDS = (
     "contact",

@@ -14,6 +14,15 @@ model included). e = q_r − q_m with q_m the measured position (encoder quantis
 τ to ±τ_max. Joint stops: beyond a limit, τ_stop = −k (q − q_lim) − d q̇ (d only while moving
 further out), added to the plant's torque at every stage.
 
+Local error: after each step the error of the step is estimated per joint velocity and a
+step whose estimate exceeds ``err_tol`` (rad/s or m/s; ≤ 0: off) is an event (EV_STEP_ERROR,
+once per joint as it starts exceeding): for RK4 the difference from the embedded midpoint
+solution x + dt·k2 (its stages are RK4's first two, so no extra evaluation),
+dt/6 |k1 − 4 k2 + 2 k3 + k4|, the midpoint's local error and so an upper estimate of RK4's; for
+semi-implicit Euler, every ERR_EVERY steps, the difference from the trapezoid,
+dt/2 |q̈(x_{k+1}) − q̈(x_k)| with the same torque (one evaluation more every ERR_EVERY steps).
+docs/simulation.md, "Stiffness".
+
 Status codes: 0 ran to k1; 1 non-finite state; 2 |q̇| above QD_BLOWUP.
 """
 
@@ -28,7 +37,9 @@ from hydroarm.dynamics.rnea import rnea_core, rnea_views, rnea_workspace_size
 from hydroarm.dynamics.spatial_nb import jit, kernel
 
 QD_BLOWUP = 1.0e4  # rad/s: a state this fast has diverged
-EV_LIMIT, EV_SATURATION = 0, 1
+EV_LIMIT, EV_SATURATION, EV_STEP_ERROR = 0, 1, 2
+#: semi-implicit Euler: steps between local error estimates (each costs one evaluation)
+ERR_EVERY = 10
 
 
 @kernel
@@ -85,13 +96,15 @@ def run_chunk(
     flags,
     k_stop,
     c0,
+    err_tol=-1.0,
 ):
     """Advance steps k0 … k1-1 (module docstring). BASE/CBASE (2 (k1-k0) + 1, BASE_LEN) per
     half step of the chunk (or 1 row: constant); REF (·, 3, n) q_r, q̇_r, q̈_r and NOISE (·, 2, n)
     per control instant from control index c0 on; OUT_X (·, 2n), OUT_TAU, OUT_STOP (·, n) per
     output sample (global output index); lim = [lo (n) | hi (n) | k | d]; EVENTS (m, 3)
-    [step, kind, joint], recorded when a joint enters a stop or saturation; flags (2, n) int
-    (in a stop, saturated) carried between chunks; tau_hold (n,) the held torque. Step k_stop
+    [step, kind, joint], recorded when a joint enters a stop or saturation or its step error
+    starts exceeding ``err_tol``; flags (3, n) int (in a stop, saturated, step error above
+    err_tol) carried between chunks; tau_hold (n,) the held torque. Step k_stop
     (the run's last instant) is controlled and sampled but not integrated. Returns (status,
     next step, n_events)."""
     n = rows.shape[0]
@@ -246,6 +259,34 @@ def run_chunk(
         else:
             for j in range(2 * n):
                 x[j] += dt / 6.0 * (k1s[j] + 2.0 * k2s[j] + 2.0 * k3s[j] + k4s[j])
+        # --- local error estimate of the step (module docstring)
+        if err_tol > 0.0 and (method == 0 or k % ERR_EVERY == 0):
+            if method == 1:
+                for j in range(2 * n):
+                    xs[j] = x[j]
+                if enforce:
+                    stop_torque(xs[0:n], xs[n : 2 * n], lo, hi, ks, ds, tq)
+                else:
+                    for i in range(n):
+                        tq[i] = 0.0
+                for i in range(n):
+                    tq[i] += tau_hold[i]
+                aba_core(
+                    rows, xs[0:n], xs[n : 2 * n], tq, BASE[b2], fext, False, friction, hyd, acc, ws
+                )
+            for i in range(n):
+                if method == 0:
+                    a1, a2, a3, a4 = k1s[n + i], k2s[n + i], k3s[n + i], k4s[n + i]
+                    err = dt / 6.0 * abs(a1 - 4.0 * a2 + 2.0 * a3 + a4)
+                else:
+                    err = 0.5 * dt * abs(acc[i] - k1s[n + i])
+                big = 1 if err > err_tol else 0
+                if big == 1 and flags[2, i] == 0 and n_events < EVENTS.shape[0]:
+                    EVENTS[n_events, 0] = k
+                    EVENTS[n_events, 1] = EV_STEP_ERROR
+                    EVENTS[n_events, 2] = i
+                    n_events += 1
+                flags[2, i] = big
         # --- events and divergence
         for i in range(n):
             now = x[i] > hi[i] or x[i] < lo[i]

@@ -367,6 +367,9 @@ class _Builder:
             "integrator": spec.integrator,
             "rtol": spec.rtol,
             "atol": spec.atol,
+            "adaptive_method": spec.adaptive_method,
+            "force": spec.force,
+            "step_tolerance": spec.step_tolerance,
             "environment": env_data,
             "base": base_data,
             "trajectory": traj_data,
@@ -401,6 +404,9 @@ class _Builder:
             data=data,
             mode=spec.mode,
             prescribed=PrescribedSpec(friction=bool(spec.prescribed.friction)),
+            force=bool(spec.force),
+            step_tolerance=float(spec.step_tolerance),
+            adaptive_method=spec.adaptive_method,
         )
 
     def _check_prescribed_start(

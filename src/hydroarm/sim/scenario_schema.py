@@ -50,6 +50,8 @@ MAX_NAME_LENGTH = 100
 NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$"
 
 INTEGRATORS = ("rk4", "euler", "adaptive")
+#: solve_ivp methods of integrator "adaptive": DOP853 (explicit), Radau and BDF (implicit: stiff)
+ADAPTIVE_METHODS = ("DOP853", "Radau", "BDF")
 BASE_TYPES = ("fixed", "constant_velocity", "constant_acceleration")
 CONTROLLER_TYPES = ("pd", "pd_gravity", "computed_torque", "none")
 #: "simulate": integrate the arm under its controller; "prescribed": the joint and base motion
@@ -321,6 +323,9 @@ class ScenarioFile(StrictModel):
     integrator: Literal["rk4", "euler", "adaptive"] = "rk4"
     rtol: Annotated[Real, Field(gt=0.0, lt=1.0)] = 1.0e-8
     atol: Positive = 1.0e-10
+    adaptive_method: Literal["DOP853", "Radau", "BDF"] = "DOP853"
+    force: StrictBool = False
+    step_tolerance: NonNegative = 1.0e-3
     environment: Any = None  # a preset name or a table for Environment.from_dict
     base: BaseTable = BaseTable()
     trajectory: dict[str, Any] | None = None

@@ -104,7 +104,11 @@ class Scenario:
     with every default filled in (``to_dict()`` gives a copy).
 
     ``duration`` and ``dt`` in s; ``integrator`` "rk4" | "euler" (semi-implicit) |
-    "adaptive" (``rtol``, ``atol``); ``q0`` (n,) rad (m), ``qd0`` (n,) rad/s (m/s);
+    "adaptive" (``rtol``, ``atol``, solve_ivp's ``adaptive_method``: "DOP853", or "Radau" /
+    "BDF" for stiff joints); ``force`` runs a fixed-step scenario that the stiffness check
+    (hydroarm.sim.stiffness) refuses, and ``step_tolerance`` (rad/s, m/s; 0: off) is the local
+    error estimate of q̇ above which a fixed step is an event; ``q0`` (n,) rad (m), ``qd0``
+    (n,) rad/s (m/s);
     ``environment`` None = vacuum. ``mode`` "simulate" (integrate under the controller) or
     "prescribed" (the trajectory and the base motion are the motion; inverse dynamics gives
     the torques, hydroarm.sim.prescribed; ``prescribed`` holds its options). Equality
@@ -131,6 +135,9 @@ class Scenario:
     data: dict[str, Any]
     mode: str = "simulate"
     prescribed: PrescribedSpec = PrescribedSpec()
+    force: bool = False
+    step_tolerance: float = 1.0e-3
+    adaptive_method: str = "DOP853"
 
     @property
     def steps(self) -> int:

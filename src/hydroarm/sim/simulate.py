@@ -1,10 +1,13 @@
 """``simulate(scenario)``: run a scenario and return its Result.
 
 The fixed-step methods run the compiled loop (sim/loop_nb.py) in chunks (progress, bounded
-memory); the adaptive method integrates each control period with scipy's solve_ivp (DOP853)
-at the scenario's tolerances, the torque held. Afterwards, on the output samples only:
-q̈ by forward dynamics, joint and base reaction wrenches and CoM kinematics by inverse
-dynamics, τ by effect (hydro_breakdown) and the energy balance.
+memory); the adaptive method integrates each control period with scipy's solve_ivp (DOP853, or
+Radau / BDF: ``adaptive_method``) at the scenario's tolerances, the torque held. A fixed-step
+run is first checked for stiffness (hydroarm.sim.stiffness: refused unless ``force``), and its
+loop flags the steps whose local error estimate exceeds ``step_tolerance`` as events.
+Afterwards, on the output samples only: q̈ by forward dynamics, joint and base reaction
+wrenches and CoM kinematics by inverse dynamics, τ by effect (hydro_breakdown) and the energy
+balance.
 """
 
 from __future__ import annotations
@@ -152,7 +155,7 @@ def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
     OUT_TAU = np.full((n_out, n), np.nan)
     OUT_STOP = np.full((n_out, n), np.nan)
     EVENTS = np.zeros((MAX_EVENTS, 3))
-    flags = np.zeros((2, n), dtype=np.int64)
+    flags = np.zeros((3, n), dtype=np.int64)
     x = np.concatenate([sc.q0, sc.qd0]).astype(float)
     tau_hold = np.zeros(n)
     rng = np.random.default_rng(sc.controller.seed)
@@ -171,6 +174,7 @@ def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
             p.rows, p.hyd, p.crows, p.chyd, x, tau_hold, k, k1, float(sc.dt), method, ce, oe,
             BASE, CBASE, REF, NOISE, p.ctrl, p.kp, p.kd, p.tau_max, p.saturate, p.enc_res,
             p.lim, p.enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS, n_events, flags, steps, c0,
+            float(sc.step_tolerance),
         )  # fmt: skip
         if status != 0 or k_next >= steps:
             k = k_next
@@ -221,8 +225,9 @@ def _controller_torque(sc, q: np.ndarray, qd: np.ndarray, ref, noise, t: float) 
 
 
 def run_adaptive(sc, progress: Callable[[float], None] | None = None):
-    """Integrate each control period with solve_ivp (DOP853, rtol/atol of the scenario) with
-    the torque held; same outputs as run_fixed_step."""
+    """Integrate each control period with solve_ivp (the scenario's adaptive_method: DOP853,
+    or Radau / BDF for stiff joints; its rtol/atol) with the torque held; same outputs as
+    run_fixed_step."""
     from scipy.integrate import solve_ivp
 
     from hydroarm.dynamics.api import forward_dynamics
@@ -274,7 +279,9 @@ def run_adaptive(sc, progress: Callable[[float], None] | None = None):
             return np.concatenate([y[n:], a])
 
         try:
-            sol = solve_ivp(rhs, (t, k_next * dt), x, method="DOP853", rtol=sc.rtol, atol=sc.atol)
+            sol = solve_ivp(
+                rhs, (t, k_next * dt), x, method=sc.adaptive_method, rtol=sc.rtol, atol=sc.atol
+            )
         except NumericalError:  # a non-finite state or acceleration: the run diverged
             sol = None
         if sol is None or not sol.success or not np.all(np.isfinite(sol.y[:, -1])):
@@ -357,7 +364,7 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
     from hydroarm.hydro.breakdown import hydro_breakdown
     from hydroarm.hydro.environment import Environment
     from hydroarm.sim.events import Event
-    from hydroarm.sim.loop_nb import EV_LIMIT
+    from hydroarm.sim.loop_nb import EV_LIMIT, EV_STEP_ERROR
     from hydroarm.sim.result import Result
 
     model = sc.model
@@ -392,6 +399,12 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
         if int(kind) == EV_LIMIT:
             msg = f"joint {name} entered its position limit at t = {tt:.4f} s"
             events.append(Event(time=tt, kind="joint_limit", joint=j, message=msg))
+        elif int(kind) == EV_STEP_ERROR:
+            msg = (
+                f"joint {name}: the step from t = {tt:.4f} s has a local error estimate above "
+                f"{sc.step_tolerance:g} in q̇ (step_tolerance): the fixed step is too long here"
+            )
+            events.append(Event(time=tt, kind="step_error", joint=j, message=msg))
         else:
             msg = f"joint {name} torque saturated at t = {tt:.4f} s"
             events.append(Event(time=tt, kind="saturation", joint=j, message=msg))
@@ -456,6 +469,10 @@ def simulate(scenario, progress: Callable[[float], None] | None = None):
     if sc.integrator == "adaptive":
         t, X, TAU, STOP, EV, status, k, x = run_adaptive(sc, progress)
     else:
+        if not sc.force:
+            from hydroarm.sim.stiffness import check_stiffness
+
+            check_stiffness(sc)
         t, X, TAU, STOP, EV, status, k, x = run_fixed_step(sc, progress)
     t1 = time.perf_counter()
     ok = status == 0
