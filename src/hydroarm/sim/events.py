@@ -3,9 +3,9 @@
 A simulation records a joint entering its position limit ("joint_limit"), a saturated
 torque ("saturation"), a divergence ("diverged") and a fixed step whose local error estimate
 exceeds the scenario's step_tolerance ("step_error", docs/simulation.md); a grasp
-(hydroarm.sensors.gripper) records what its controller noticed ("contact", "gripped", "lock", "unlock", "slip",
-"recovered", "drop", "guard", "missed"). Times in s, forces in N, joints and fingers as
-0-based indices (None: not one joint or finger).
+(hydroarm.sensors.gripper) records what its controller noticed ("contact", "gripped", "lock",
+"unlock", "slip", "recovered", "drop", "guard", "missed"). Times in s, forces in N, joints
+and fingers as 0-based indices (None: not one joint or finger).
 """
 
 from __future__ import annotations

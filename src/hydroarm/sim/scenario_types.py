@@ -108,11 +108,10 @@ class Scenario:
     "BDF" for stiff joints); ``force`` runs a fixed-step scenario that the stiffness check
     (hydroarm.sim.stiffness) refuses, and ``step_tolerance`` (rad/s, m/s; 0: off) is the local
     error estimate of q̇ above which a fixed step is an event; ``q0`` (n,) rad (m), ``qd0``
-    (n,) rad/s (m/s);
-    ``environment`` None = vacuum. ``mode`` "simulate" (integrate under the controller) or
-    "prescribed" (the trajectory and the base motion are the motion; inverse dynamics gives
-    the torques, hydroarm.sim.prescribed; ``prescribed`` holds its options). Equality
-    compares everything but ``source``.
+    (n,) rad/s (m/s); ``environment`` None = vacuum. ``mode`` "simulate" (integrate under
+    the controller) or "prescribed" (the trajectory and the base motion are the motion;
+    inverse dynamics gives the torques, hydroarm.sim.prescribed; ``prescribed`` holds its
+    options). Equality compares everything but ``source``.
     """
 
     name: str
