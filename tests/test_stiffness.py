@@ -104,7 +104,10 @@ def test_forced_the_stiff_wrist_runs_and_its_bad_steps_are_events(radau):
     first = next(e for e in flagged if e.joint == 3)
     assert "wrist_roll" in first.message and "step_tolerance" in first.message
     # and the run is wrong, as the check said: RK4's wrist speed against Radau's
-    assert np.abs(r.qd[:, 3] - radau.qd[:, 3]).max() > 0.05
+    assert r.t[50] == pytest.approx(0.05)
+    assert r.qd[50, 3] == pytest.approx(0.262, rel=1e-2)  # docs/simulation.md's numbers
+    assert radau.qd[50, 3] == pytest.approx(0.00233, rel=1e-2)
+    assert 0.30 < np.abs(r.qd[:, 3] - radau.qd[:, 3]).max() < 0.32
     assert not [e for e in radau.events if e.kind == "step_error"]
 
 
@@ -112,7 +115,8 @@ def test_the_stiff_capable_integrator_matches_the_tight_adaptive_solution(radau)
     """Radau at the default tolerances against DOP853 at rtol 1e-10: q̇ to 1e-4 rad/s."""
     tight = simulate(_stiff(["duration=0.1", "integrator=adaptive", "rtol=1e-10", "atol=1e-12"]))
     assert radau.qd.shape == tight.qd.shape == (101, 4)
-    assert np.abs(radau.qd - tight.qd).max() < 1e-4
+    assert np.abs(radau.qd - tight.qd).max() < 1e-4  # the issue's bar
+    assert np.abs(radau.qd - tight.qd).max() < 1e-10  # what it does (docs/simulation.md)
     assert np.abs(tight.qd[:, 3]).max() > 1e-3  # the wrist moves: not a trivial agreement
 
 
@@ -142,6 +146,12 @@ def test_builtin_scenarios_pass_the_check(name):
         assert r.damping["Coulomb friction F_c/ε"] == pytest.approx(10.0)
         assert sc.dt * r.rate == pytest.approx(2.3745, abs=1e-3)
         assert sc.dt * r.rate < RK4_REAL_BOUND < sc.dt * (r.rate + r.held_damping / r.inertia)
+        assert r.growth == pytest.approx(0.996, abs=5e-4)
+
+
+def test_the_seed_steps_stay_within_a_tenth_of_the_step_tolerance():
+    r = simulate(hydroarm.load_scenario("seed", ["step_tolerance=1e-4"]))
+    assert r.complete and not [e for e in r.events if e.kind == "step_error"]
 
 
 def test_seed_semi_implicit_euler_is_refused_for_joint_1_at_rest():

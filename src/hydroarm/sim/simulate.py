@@ -400,9 +400,10 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
             msg = f"joint {name} entered its position limit at t = {tt:.4f} s"
             events.append(Event(time=tt, kind="joint_limit", joint=j, message=msg))
         elif int(kind) == EV_STEP_ERROR:
+            unit = "m/s" if model.joints[j].type == "prismatic" else "rad/s"
             msg = (
-                f"joint {name}: the step from t = {tt:.4f} s has a local error estimate above "
-                f"{sc.step_tolerance:g} in q̇ (step_tolerance): the fixed step is too long here"
+                f"joint {name}: the step from t = {tt:.4f} s has a local error estimate of q̇ "
+                f"above step_tolerance = {sc.step_tolerance:g} {unit}: the step is too long here"
             )
             events.append(Event(time=tt, kind="step_error", joint=j, message=msg))
         else:

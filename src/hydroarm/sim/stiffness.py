@@ -324,9 +324,9 @@ def describe(sc, r: JointRate, fixes: list[str]) -> str:
         )
     return (
         f"dt: joint {r.name!r} is too stiff for {METHOD_NAMES[method]} at dt = {h:g} s: "
-        f"{what}; the step's "
-        f"amplification is {r.growth:.3g} (exact {r.exact:.3g}), so the integrator, not the "
-        f"physics, makes it grow. Fixes, any one: " + "; ".join(fixes)
+        f"{what}; its amplification per control period is {r.growth:.3g} (exact "
+        f"{r.exact:.3g}): the integrator, not the physics, makes it grow. Fixes, any one: "
+        + "; ".join(fixes)
     )
 
 
