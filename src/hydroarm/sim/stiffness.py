@@ -58,7 +58,7 @@ class JointRate:
     ``held_damping``, ``held_stiffness`` the controller's slopes (same units) held over the
     control period; ``inertia`` 1/w (kg·m²; kg) at reference time ``time`` (s); ``growth``
     and ``exact`` the spectral radii of the integrator's and the exact map over one control
-    period; ``stable`` the verdict."""
+    period (``exact`` only where ``growth`` exceeds 1, else 0); ``stable`` the verdict."""
 
     index: int
     name: str
@@ -80,7 +80,8 @@ class JointRate:
 
 def _maps(h: float, steps: int, T: float, a, s, kd, kp, method: str):
     """Spectral radii (integrator, exact) over one control period of steps × h = T of
-    q̈ = −a q̇ − s q + u, u = −kp q_0 − kd q̇_0 held (arrays broadcast together)."""
+    q̈ = −a q̇ − s q + u, u = −kp q_0 − kd q̇_0 held (arrays broadcast together); the exact
+    one only where the integrator's exceeds 1 (0 elsewhere)."""
     from scipy.linalg import expm
 
     a, s, kd, kp = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (a, s, kd, kp)))
@@ -106,9 +107,13 @@ def _maps(h: float, steps: int, T: float, a, s, kd, kp, method: str):
         P[:, 0, 0], P[:, 0, 1], P[:, 0, 2] = 1.0 - h * h * s, h * (1.0 - h * a), h * h
         P[:, 2, 2] = 1.0
     G = (np.linalg.matrix_power(P, steps) @ K)[:, :2, :]
-    E = (expm(T * A) @ K)[:, :2, :]
-    radius = [np.abs(np.linalg.eigvals(X)).max(axis=-1).reshape(shape) for X in (G, E)]
-    return radius[0], radius[1]
+    growth = np.abs(np.linalg.eigvals(G)).max(axis=-1)
+    exact = np.zeros(m)  # needed only where the integrator's map grows
+    grows = growth > 1.0
+    if grows.any():
+        E = (expm(T * A[grows]) @ K[grows])[:, :2, :]
+        exact[grows] = np.abs(np.linalg.eigvals(E)).max(axis=-1)
+    return growth.reshape(shape), exact.reshape(shape)
 
 
 def _unstable(growth, exact):
@@ -136,14 +141,15 @@ def _drag_slope(sc, Q, QD, t) -> np.ndarray:
     N, n = Q.shape
     if env is None or not env.density:
         return np.zeros((N, n))
-    out = np.empty((N, n))
-    zero = np.zeros_like(Q)
-    for i in range(n):
-        d = np.zeros(n)
-        d[i] = DRAG_DQD
-        hi = hydro_breakdown(sc.model, Q, QD + d, zero, env, base=sc.base, t=t).drag[:, i]
-        lo = hydro_breakdown(sc.model, Q, QD - d, zero, env, base=sc.base, t=t).drag[:, i]
-        out[:, i] = (hi - lo) / (2.0 * DRAG_DQD)
+    # one batch: for each joint i and sign, every sample with q̇_i shifted by ±DRAG_DQD
+    shift = DRAG_DQD * np.concatenate([np.eye(n), -np.eye(n)])  # (2n, n)
+    QDs = (QD[None, :, :] + shift[:, None, :]).reshape(-1, n)
+    Qs = np.broadcast_to(Q, (2 * n, N, n)).reshape(-1, n)
+    ts = np.broadcast_to(t, (2 * n, N)).reshape(-1)
+    drag = hydro_breakdown(sc.model, Qs, QDs, np.zeros_like(Qs), env, base=sc.base, t=ts).drag
+    drag = drag.reshape(2, n, N, n)
+    idx = np.arange(n)
+    out = (drag[0, idx, :, idx] - drag[1, idx, :, idx]).T / (2.0 * DRAG_DQD)  # (N, n)
     return np.maximum(out, 0.0)
 
 
