@@ -82,8 +82,6 @@ def _maps(h: float, steps: int, T: float, a, s, kd, kp, method: str):
     """Spectral radii (integrator, exact) over one control period of steps × h = T of
     q̈ = −a q̇ − s q + u, u = −kp q_0 − kd q̇_0 held (arrays broadcast together); the exact
     one only where the integrator's exceeds 1 (0 elsewhere)."""
-    from scipy.linalg import expm
-
     a, s, kd, kp = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (a, s, kd, kp)))
     shape = a.shape
     a, s, kd, kp = (x.reshape(-1) for x in (a, s, kd, kp))
@@ -111,6 +109,8 @@ def _maps(h: float, steps: int, T: float, a, s, kd, kp, method: str):
     exact = np.zeros(m)  # needed only where the integrator's map grows
     grows = growth > 1.0
     if grows.any():
+        from scipy.linalg import expm
+
         E = (expm(T * A[grows]) @ K[grows])[:, :2, :]
         exact[grows] = np.abs(np.linalg.eigvals(E)).max(axis=-1)
     return growth.reshape(shape), exact.reshape(shape)
