@@ -262,10 +262,19 @@ def _fixes(sc, L: _Linearisation, i: int) -> list[str]:
     h, ce = float(sc.dt), int(sc.control_every)
     w, damping = L.w[:, i], L.damping[:, :, i].sum(axis=0)
     fixes = []
-    for refine in range(2, MAX_REFINE + 1):
-        if _stable_joint(sc, L, i, w, damping, h / refine, ce * refine):
-            fixes.append(f"dt = {h / refine:.4g} s (dt/{refine}) or less")
-            break
+
+    def refined(r: int) -> bool:
+        return _stable_joint(sc, L, i, w, damping, h / r, ce * r)
+
+    hi = 2
+    while hi <= MAX_REFINE and not refined(hi):  # doubling, then bisection: dt/refine
+        hi *= 2
+    if hi <= MAX_REFINE:
+        lo = hi // 2  # unstable (or 1: the scenario's own dt)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (lo, mid) if refined(mid) else (mid, hi)
+        fixes.append(f"dt = {h / hi:.4g} s (dt/{hi}) or less")
     coulomb = L.damping[1, :, i]
     rest = damping - coulomb
     if coulomb.max() > 0.0 and _stable_joint(sc, L, i, w, rest, h, ce):
