@@ -15,12 +15,13 @@ model included). e = q_r − q_m with q_m the measured position (encoder quantis
 further out), added to the plant's torque at every stage.
 
 Local error: after each step the error of the step is estimated per joint velocity and a
-step whose estimate exceeds ``err_tol`` (rad/s or m/s; ≤ 0: off) is an event (EV_STEP_ERROR,
-once per joint as it starts exceeding): for RK4 the difference from the embedded midpoint
-solution x + dt·k2 (its stages are RK4's first two, so no extra evaluation),
-dt/6 |k1 − 4 k2 + 2 k3 + k4|, the midpoint's local error and so an upper estimate of RK4's; for
-semi-implicit Euler, every ERR_EVERY steps, the difference from the trapezoid,
-dt/2 |q̈(x_{k+1}) − q̈(x_k)| with the same torque (one evaluation more every ERR_EVERY steps).
+step whose estimate exceeds ``err_tol`` (rad/s or m/s; ≤ 0: off) is an event (EV_STEP_ERROR:
+for a joint as it starts exceeding, again only after ERR_QUIET estimates within it): for RK4
+the difference from the embedded midpoint solution x + dt·k2 (its stages are RK4's first two,
+so no extra evaluation), dt/6 |k1 − 4 k2 + 2 k3 + k4|, the midpoint's local error and so an
+upper estimate of RK4's; for semi-implicit Euler, every ERR_EVERY steps, the difference from
+the trapezoid, dt/2 |q̈(x_{k+1}) − q̈(x_k)| with the same torque (one evaluation more every
+ERR_EVERY steps).
 docs/simulation.md, "Stiffness".
 
 Status codes: 0 ran to k1; 1 non-finite state; 2 |q̇| above QD_BLOWUP.
@@ -40,6 +41,8 @@ QD_BLOWUP = 1.0e4  # rad/s: a state this fast has diverged
 EV_LIMIT, EV_SATURATION, EV_STEP_ERROR = 0, 1, 2
 #: semi-implicit Euler: steps between local error estimates (each costs one evaluation)
 ERR_EVERY = 10
+#: a joint's next step_error event needs this many estimates in a row within the tolerance
+ERR_QUIET = 100
 
 
 @kernel
@@ -103,8 +106,8 @@ def run_chunk(
     per control instant from control index c0 on; OUT_X (·, 2n), OUT_TAU, OUT_STOP (·, n) per
     output sample (global output index); lim = [lo (n) | hi (n) | k | d]; EVENTS (m, 3)
     [step, kind, joint], recorded when a joint enters a stop or saturation or its step error
-    starts exceeding ``err_tol``; flags (3, n) int (in a stop, saturated, step error above
-    err_tol) carried between chunks; tau_hold (n,) the held torque. Step k_stop
+    starts exceeding ``err_tol``; flags (3, n) int (in a stop, saturated, estimates left until
+    a step error is a new event) carried between chunks; tau_hold (n,) the held torque. Step k_stop
     (the run's last instant) is controlled and sampled but not integrated. Returns (status,
     next step, n_events)."""
     n = rows.shape[0]
@@ -280,13 +283,15 @@ def run_chunk(
                     err = dt / 6.0 * abs(a1 - 4.0 * a2 + 2.0 * a3 + a4)
                 else:
                     err = 0.5 * dt * abs(acc[i] - k1s[n + i])
-                big = 1 if err > err_tol else 0
-                if big == 1 and flags[2, i] == 0 and n_events < EVENTS.shape[0]:
-                    EVENTS[n_events, 0] = k
-                    EVENTS[n_events, 1] = EV_STEP_ERROR
-                    EVENTS[n_events, 2] = i
-                    n_events += 1
-                flags[2, i] = big
+                if err > err_tol:
+                    if flags[2, i] == 0 and n_events < EVENTS.shape[0]:
+                        EVENTS[n_events, 0] = k
+                        EVENTS[n_events, 1] = EV_STEP_ERROR
+                        EVENTS[n_events, 2] = i
+                        n_events += 1
+                    flags[2, i] = ERR_QUIET
+                elif flags[2, i] > 0:
+                    flags[2, i] -= 1
         # --- events and divergence
         for i in range(n):
             now = x[i] > hi[i] or x[i] < lo[i]
