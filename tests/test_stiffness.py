@@ -195,11 +195,15 @@ def test_closed_form_rate_and_blow_up_just_above_the_bound(tmp_path, method, bou
             # q̇_k = R^k q̇_0 exactly: decays
             np.testing.assert_allclose(res.qd[:, 0], R ** np.arange(steps + 1), rtol=1e-9)
             assert abs(res.qd[-1, 0]) < 0.1
+            # stable is not accurate: R(z) against e^z = 0.067 per step; the estimate says so
+            assert [e.kind for e in res.events] == ["step_error"]
         else:
             with pytest.raises(ScenarioError, match="joint 'joint1'.*viscous friction b = 1 "):
                 simulate(sc)
-            with pytest.raises(SimulationError, match="diverged"):  # forced: it really blows up
+            with pytest.raises(SimulationError, match="diverged") as info:  # forced: it does
                 simulate(dataclasses.replace(sc, force=True))
+            # and the loop's local error estimate flagged it on the way
+            assert "step_error" in [e.kind for e in info.value.result.events]
 
 
 # ---------------------------------------------------------------- the documented example
