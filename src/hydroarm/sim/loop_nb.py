@@ -18,10 +18,10 @@ Local error: after each step the error of the step is estimated per joint veloci
 step whose estimate exceeds ``err_tol`` (rad/s or m/s; ≤ 0: off) is an event (EV_STEP_ERROR:
 for a joint as it starts exceeding, again only after ERR_QUIET estimates within it): for RK4
 the difference from the embedded midpoint solution x + dt·k2 (its stages are RK4's first two,
-so no extra evaluation), dt/6 |k1 − 4 k2 + 2 k3 + k4|, the midpoint's local error and so an
-upper estimate of RK4's; for semi-implicit Euler, every ERR_EVERY steps, the difference from
-the trapezoid, dt/2 |q̈(x_{k+1}) − q̈(x_k)| with the same torque (one evaluation more every
-ERR_EVERY steps).
+so no extra evaluation), dt/6 |k1 − 4 k2 + 2 k3 + k4|, the midpoint's local error (O(dt³): in
+practice an upper estimate of RK4's O(dt⁵)); for semi-implicit Euler, every ERR_EVERY steps,
+the difference from the trapezoid, dt/2 |q̈(x_{k+1}) − q̈(x_k)| with the same torque (one
+evaluation more every ERR_EVERY steps).
 docs/simulation.md, "Stiffness".
 
 Status codes: 0 ran to k1; 1 non-finite state; 2 |q̇| above QD_BLOWUP.
