@@ -215,3 +215,19 @@ def test_docs_quote_the_stiff_wrist_refusal_as_it_is():
         check_stiffness(_stiff())
     quoted = " ".join(block.split())
     assert quoted == " ".join(info.value.problems[0].split())
+
+
+@pytest.mark.parametrize(
+    ("kind", "held_rate"),
+    [("pd", 500.0 / 1e-3), ("computed_torque", 500.0 - 1.0 / 1e-3)],
+)
+def test_held_controller_slopes_in_closed_form(tmp_path, kind, held_rate):
+    """PD's Kd over I; computed torque's outer Kd through M (M̂ = M: Kd itself) less the
+    friction it compensates, b / I (a held positive feedback)."""
+    base = _damped_wheel(tmp_path, "rk4", 1e-4, 10)
+    sc = hydroarm.load_scenario(
+        base.source, [f"controller.type={kind}", "controller.kp=[0]", "controller.kd=[500]"]
+    )
+    (r,) = joint_rates(sc)
+    assert r.held_damping / r.inertia == pytest.approx(held_rate, rel=1e-9)
+    assert r.rate == pytest.approx(1e3, rel=1e-12) and r.stable
