@@ -231,3 +231,12 @@ def test_held_controller_slopes_in_closed_form(tmp_path, kind, held_rate):
     (r,) = joint_rates(sc)
     assert r.held_damping / r.inertia == pytest.approx(held_rate, rel=1e-9)
     assert r.rate == pytest.approx(1e3, rel=1e-12) and r.stable
+
+
+def test_a_joint_that_moves_no_inertia_is_one_clear_error(tmp_path):
+    (tmp_path / "m.toml").write_text(
+        'name = "m"\n[[links]]\nname = "l"\nmass = 0.0\n  [links.joint]\n  dh = { alpha = 0.0 }\n'
+    )
+    (tmp_path / "s.toml").write_text('model = "m.toml"\nduration = 0.01\nenvironment = "vacuum"\n')
+    with pytest.raises(ScenarioError, match=r"s\.toml: model: the mass matrix M\(q\) is singular"):
+        simulate(hydroarm.load_scenario(str(tmp_path / "s.toml")))

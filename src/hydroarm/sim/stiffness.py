@@ -165,7 +165,17 @@ def _linearise(sc) -> _Linearisation:
     Q = np.vstack([sc.q0, ref.q])
     QD = np.vstack([sc.qd0, ref.qd])
     N = len(t)
-    Minv = np.linalg.inv(mass_matrix(model, Q, env=sc.environment, base=sc.base, t=t))
+    M = mass_matrix(model, Q, env=sc.environment, base=sc.base, t=t)
+    try:
+        Minv = np.linalg.inv(M)
+    except np.linalg.LinAlgError:
+        raise ScenarioError(
+            [
+                "model: the mass matrix M(q) is singular on the reference path (a joint that "
+                "moves no inertia: a massless link without armature); no integrator can step it"
+            ],
+            sc.source,
+        ) from None
     w = np.diagonal(Minv, axis1=1, axis2=2).copy()
     damping = np.zeros((len(TERMS), N, n))
     damping[0] = P.viscous
