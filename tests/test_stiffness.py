@@ -240,3 +240,10 @@ def test_a_joint_that_moves_no_inertia_is_one_clear_error(tmp_path):
     (tmp_path / "s.toml").write_text('model = "m.toml"\nduration = 0.01\nenvironment = "vacuum"\n')
     with pytest.raises(ScenarioError, match=r"s\.toml: model: the mass matrix M\(q\) is singular"):
         simulate(hydroarm.load_scenario(str(tmp_path / "s.toml")))
+
+
+def test_every_simulation_event_kind_is_drawn_on_the_figures():
+    from hydroarm.sim.events import SIMULATION_EVENT_KINDS
+    from hydroarm.viz.sim_plots import EVENT_STYLE
+
+    assert set(EVENT_STYLE) == set(SIMULATION_EVENT_KINDS)

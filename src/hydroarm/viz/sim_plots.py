@@ -40,6 +40,7 @@ EVENT_STYLE = {
     "saturation": ("C4", "v", "torque saturated"),
     "effort_limit": ("C4", "^", "required τ beyond the effort limit"),
     "diverged": ("C3", None, "diverged"),
+    "step_error": ("C5", "x", "step error above step_tolerance"),
 }
 #: events drawn at the effort limit they hit on the torque figure (at the top elsewhere)
 LIMIT_EVENTS = ("saturation", "effort_limit")
