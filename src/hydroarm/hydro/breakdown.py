@@ -225,10 +225,11 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
     profile), NumPy, from the formulas of hydro/field_nb.py: over each segment's wetted part
     [s0, s1], the wetted added mass, buoyancy at the wetted axis' middle, per Gauss point the
     local flow for drag and the Morison force [(ρA + m'_A) u̇]_n ds, and the velocity-product
-    terms with the flow at the centre of buoyancy. Tw (N, n, 4, 4) link poses in the world.
-    Also {"dissipation", "flow"} (N,) W: the drag's dissipation and the flow's power through
-    drag and the added-mass velocity terms (FluidPower; the fluid acceleration's and the Munk
-    couples' are the caller's, from the wrenches)."""
+    terms with the flow at the wetted part's centre of buoyancy (a `buoyancy_center` override
+    shifts it, and the buoyancy, by the same amount partly wet as fully wet). Tw (N, n, 4, 4)
+    link poses in the world. Also {"dissipation", "flow"} (N,) W: the drag's dissipation and
+    the flow's power through drag and the added-mass velocity terms (FluidPower; the fluid
+    acceleration's and the Munk couples' are the caller's, from the wrenches)."""
     from hydroarm.hydro.added_mass import segment_spatial_inertia
     from hydroarm.hydro.surface import wetted_interval
 
@@ -244,6 +245,7 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
     vb = np.zeros((N, n))
     bm = np.zeros((N, n, 3))
     vfull = np.zeros(n)
+    fm = np.zeros((n, 3))  # ρ V of the whole segments, and its moment
     tcol = np.asarray(ts, dtype=float)
     G = np.einsum("tnji,j->tni", R, np.asarray(env.gravity, dtype=float))
     for k in range(SH.shape[0]):
@@ -256,6 +258,7 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
         p0 = S[S_P0 : S_P0 + 3]
         Aa = 0.25 * np.pi * D * D
         vfull[i] += rho * Aa * L
+        fm[i] += rho * Aa * L * (p0 + 0.5 * L * e)
         a_w = np.einsum("tij,j->ti", R[:, i], p0) + p[:, i]
         b_w = np.einsum("tij,j->ti", R[:, i], p0 + L * e) + p[:, i]
         s0, s1 = wetted_interval(a_w, b_w, env, tcol)
@@ -301,25 +304,27 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
             gm = V[:, i, 3:] - um + np.cross(V[:, i, :3], mid)
             hm = frac[:, None] * (gm @ mA.T)
             out["munk"][:, i, :3] += np.cross(gm, hm)
+    # the wetted part's buoyancy and centre, as hydro/field_nb.py: all wet -> the model's
+    # volume and centre; partly wet -> the volume scaled, at the wetted axes' centroid shifted
+    # by (the model's centre - the segments' centroid); no segments -> all or nothing at the CoB
+    rhoV, cob = LH[:, L_RHOV], LH[:, L_COB : L_COB + 3]
+    allwet = vb >= vfull * (1.0 - 1e-15)
+    part = (vb > 0) & ~allwet
+    shift = cob - fm / np.where(vfull > 0, vfull, 1.0)[:, None]
+    c = np.where(part[..., None], bm / np.where(vb > 0, vb, 1.0)[..., None] + shift, cob)
+    rv = np.where(allwet, rhoV, np.where(part, vb * rhoV / np.where(vfull > 0, vfull, 1), 0))
+    noseg = vfull == 0.0
+    if noseg.any():
+        cobw = np.einsum("tnij,nj->tni", R, cob) + p
+        s0c, s1c = wetted_interval(cobw, cobw, env, tcol[:, None])
+        rv = np.where(noseg, np.where(s1c > s0c, rhoV, 0.0), rv)
+        c = np.where(noseg[:, None], cob, c)
     if env.buoyancy:
-        # as hydro/field_nb.py: all wet -> the model's volume and centre; partly wet -> the
-        # wetted axes' centroid, volume scaled; no segments -> all or nothing at the CoB
-        rhoV, cob = LH[:, L_RHOV], LH[:, L_COB : L_COB + 3]
-        allwet = vb >= vfull * (1.0 - 1e-15)
-        part = (vb > 0) & ~allwet
-        c = np.where(part[..., None], bm / np.where(vb > 0, vb, 1.0)[..., None], cob)
-        rv = np.where(allwet, rhoV, np.where(part, vb * rhoV / np.where(vfull > 0, vfull, 1), 0))
-        noseg = vfull == 0.0
-        if noseg.any():
-            cobw = np.einsum("tnij,nj->tni", R, cob) + p
-            s0c, s1c = wetted_interval(cobw, cobw, env, tcol[:, None])
-            rv = np.where(noseg, np.where(s1c > s0c, rhoV, 0.0), rv)
-            c = np.where(noseg[:, None], cob, c)
         out["buoyancy"] = _point_wrench(c, -rv[..., None] * G)
     if env.added_mass:
         out["am"] = np.einsum("tnij,tnj->tni", DM, A)
-        cobw = np.einsum("tnij,nj->tni", R, LH[:, L_COB : L_COB + 3]) + p
-        ub = np.einsum("tnij,tnj->tni", Rt, env.flow_velocity(cobw, tcol[:, None]))
+        cw = np.einsum("tnij,tnj->tni", R, c) + p  # the wetted part's centre, world
+        ub = np.einsum("tnij,tnj->tni", Rt, env.flow_velocity(cw, tcol[:, None]))
         zero3 = np.zeros((N, n, 3))
         Vr = V - np.concatenate([zero3, ub], axis=-1)
         vcxvr = np.concatenate([zero3, np.cross(ub, V[..., :3])], axis=-1)

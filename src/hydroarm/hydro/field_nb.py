@@ -13,8 +13,16 @@ surface clipping (hydro/surface.py); over it:
 - per Gauss point (mapped onto [s0, s1]) with the local flow u_f, u̇_f (waves + current profile
   + schedule, world frame, flow_nb.flow_at): drag on the velocity relative to the local water,
   and the Morison fluid-acceleration force [(ρA + m'_A) u̇_f]_n ds;
-- the velocity-product (Kirchhoff) terms with the flow u_b at the link's centre of buoyancy:
+- the velocity-product (Kirchhoff) terms with the flow u_b at the centre of buoyancy of the
+  link's wetted part (the one buoyancy acts at, below), which is under water:
   M_A [0; u_b × ω] + v ×* M_A v − v_r ×* M_A v_r, v_r = v − [0; u_b].
+
+The wetted part's buoyancy and its centre: fully wet, the model's (volume, centre) (overrides
+included, as in hydro/wrench_nb.py); partly wet, the segments' wetted volume scaled by the
+model's volume / the segments' volume, at the wetted axes' centroid shifted by (the model's
+centre − the segments' centroid), so that a `buoyancy_center` override is continuous as the
+link crosses the surface; a link without segments has all or nothing by whether its centre
+is under the (local) surface.
 
 With a uniform current and no surface this reproduces hydro/wrench_nb.py to round-off.
 """
@@ -169,7 +177,8 @@ def field_link_wrench(i, v, gi, Rw, pw, t, hyd, out, dM, W):
     wx, wy, wz = v[0], v[1], v[2]
     vb = 0.0  # ρ V_wet of the segments, and its moment
     bmx, bmy, bmz = 0.0, 0.0, 0.0
-    vfull = 0.0
+    vfull = 0.0  # ρ V of the whole segments, and its moment
+    fmx, fmy, fmz = 0.0, 0.0, 0.0
     for k in range(int(LH[i, L_S0]), int(LH[i, L_S1])):
         S = SH[k]
         L = S[S_L]
@@ -180,7 +189,11 @@ def field_link_wrench(i, v, gi, Rw, pw, t, hyd, out, dM, W):
         p0x, p0y, p0z = S[S_P0], S[S_P0 + 1], S[S_P0 + 2]
         s0, s1 = segment_wet_interval(S, Rw, pw, t, FLOW)
         A = 0.25 * math.pi * D * D
-        vfull += rho * A * L
+        rv = rho * A * L
+        vfull += rv
+        fmx += rv * (p0x + 0.5 * L * ex)
+        fmy += rv * (p0y + 0.5 * L * ey)
+        fmz += rv * (p0z + 0.5 * L * ez)
         if s1 <= s0:
             continue
         Lw = L * (s1 - s0)
@@ -253,36 +266,31 @@ def field_link_wrench(i, v, gi, Rw, pw, t, hyd, out, dM, W):
             out[0] += gy * hz - gz * hy
             out[1] += gz * hx - gx * hz
             out[2] += gx * hy - gy * hx
-    # buoyancy: the model's (volume, centre) when every segment is under water (overrides
-    # included, as in hydro/wrench_nb.py); partly wet: the wetted axes' centroid with the
-    # segments' wetted volume scaled to the model's; no segments: all or nothing by whether
-    # the centre of buoyancy is under the (local) surface
-    if ENV[E_BUOY] != 0.0 and LH[i, L_RHOV] > 0.0:
-        rv = 0.0
-        cx, cy, cz = 0.0, 0.0, 0.0
-        if vfull == 0.0:
-            cx, cy, cz = LH[i, L_COB], LH[i, L_COB + 1], LH[i, L_COB + 2]
-            zw = pw[2] + Rw[2, 0] * cx + Rw[2, 1] * cy + Rw[2, 2] * cz
-            s0, s1 = wet_interval(0.0, 0.0, zw, 0.0, 0.0, zw, t, FLOW)
-            if s1 > s0:
-                rv = LH[i, L_RHOV]
-        elif vb >= vfull * (1.0 - 1e-15):
-            cx, cy, cz = LH[i, L_COB], LH[i, L_COB + 1], LH[i, L_COB + 2]
+    # the wetted part's buoyancy rv (ρ V) and centre c (module docstring)
+    rv = 0.0
+    cx, cy, cz = LH[i, L_COB], LH[i, L_COB + 1], LH[i, L_COB + 2]
+    if vfull == 0.0:
+        zw = pw[2] + Rw[2, 0] * cx + Rw[2, 1] * cy + Rw[2, 2] * cz
+        s0, s1 = wet_interval(0.0, 0.0, zw, 0.0, 0.0, zw, t, FLOW)
+        if s1 > s0:
             rv = LH[i, L_RHOV]
-        elif vb > 0.0:
-            cx, cy, cz = bmx / vb, bmy / vb, bmz / vb
-            rv = vb * LH[i, L_RHOV] / vfull
-        if rv > 0.0:
-            fbx, fby, fbz = -rv * gi[0], -rv * gi[1], -rv * gi[2]
-            out[0] += cy * fbz - cz * fby
-            out[1] += cz * fbx - cx * fbz
-            out[2] += cx * fby - cy * fbx
-            out[3] += fbx
-            out[4] += fby
-            out[5] += fbz
+    elif vb >= vfull * (1.0 - 1e-15):
+        rv = LH[i, L_RHOV]
+    elif vb > 0.0:
+        cx += (bmx - fmx * vb / vfull) / vb
+        cy += (bmy - fmy * vb / vfull) / vb
+        cz += (bmz - fmz * vb / vfull) / vb
+        rv = vb * LH[i, L_RHOV] / vfull
+    if ENV[E_BUOY] != 0.0 and rv > 0.0:
+        fbx, fby, fbz = -rv * gi[0], -rv * gi[1], -rv * gi[2]
+        out[0] += cy * fbz - cz * fby
+        out[1] += cz * fbx - cx * fbz
+        out[2] += cx * fby - cy * fbx
+        out[3] += fbx
+        out[4] += fby
+        out[5] += fbz
     if am:
-        # Kirchhoff velocity terms with the flow at the centre of buoyancy
-        cx, cy, cz = LH[i, L_COB], LH[i, L_COB + 1], LH[i, L_COB + 2]
+        # Kirchhoff velocity terms with the flow at the wetted part's centre of buoyancy
         xw = pw[0] + Rw[0, 0] * cx + Rw[0, 1] * cy + Rw[0, 2] * cz
         yw = pw[1] + Rw[1, 0] * cx + Rw[1, 1] * cy + Rw[1, 2] * cz
         zw = pw[2] + Rw[2, 0] * cx + Rw[2, 1] * cy + Rw[2, 2] * cz
