@@ -195,3 +195,22 @@ def test_hydrodynamics_doc_override_worked_example():
     # before the fix: at the wetted centroid (0.45, 0, 0), 3.065669 N·m
     assert round(8.893215 * 0.45 * math.cos(q), 6) == pytest.approx(3.065669, abs=2e-6)
     assert round(_buoyancy_torque(q, 1.0), 6) == 4.975553
+
+
+def test_override_rod_partly_wet_breakdown_sums_to_the_kernel_in_a_sheared_current_and_waves():
+    """Moving, partly wet, in a current profile and a wave: the breakdown's parts (NumPy, the
+    shifted centre for the buoyancy and the Kirchhoff flow) sum to the compiled τ."""
+    env = SEA.with_(
+        surface_z=-0.2,
+        depth=20.0,
+        current=(0.4, 0.1, 0.0),
+        current_profile={"kind": "power"},
+        waves=[{"height": 0.1, "period": 3.0, "direction_deg": 20.0}],
+    )
+    rng = np.random.default_rng(7)
+    q = rng.uniform(0.4, 1.2, (8, 1))
+    qd, qdd, ts = rng.uniform(-1.5, 1.5, (8, 1)), rng.uniform(-1.5, 1.5, (8, 1)), np.arange(8.0)
+    parts = hydro_breakdown(ROD, q, qd, qdd, env, t=ts)
+    total = sum(v for k, v in parts.as_dict().items() if k != "total")
+    np.testing.assert_allclose(total, parts.total, rtol=0, atol=1e-10)
+    assert np.abs(parts.added_mass_coriolis).max() > 1e-3 and np.abs(parts.buoyancy).max() > 0.1
