@@ -20,9 +20,7 @@ from hydroarm.dynamics.spatial_nb import (
     field_mode_start,
     force_to_parent_add,
     inertia_to_parent_add,
-    jit,
     joint_transform,
-    kernel,
     mat6_vec_add,
     motion_to_child,
     view2,
@@ -32,6 +30,7 @@ from hydroarm.dynamics.spatial_nb import (
 from hydroarm.hydro.field_nb import field_link_wrench
 from hydroarm.hydro.packing import E_FIELD, E_ON, VACUUM
 from hydroarm.hydro.wrench_nb import FL_LEN, fluid_wrenches
+from hydroarm.jit import jit, kernel
 
 #: rows of the aba scratch W (…, 6)
 ABA_W = 24

@@ -14,10 +14,9 @@ from hydroarm.dynamics.packing import COL_ARM, COL_I, COL_S
 from hydroarm.dynamics.spatial_nb import (
     force_to_parent_add,
     inertia_to_parent_add,
-    jit,
     joint_transform,
-    kernel,
 )
+from hydroarm.jit import jit, kernel
 
 
 @kernel

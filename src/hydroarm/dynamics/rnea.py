@@ -35,9 +35,7 @@ from hydroarm.dynamics.spatial_nb import (
     crm_mul,
     field_mode_start,
     force_to_parent_add,
-    jit,
     joint_transform,
-    kernel,
     mat6_vec_add,
     motion_to_child,
     view2,
@@ -47,6 +45,7 @@ from hydroarm.dynamics.spatial_nb import (
 from hydroarm.hydro.field_nb import field_link_wrench
 from hydroarm.hydro.packing import E_FIELD, E_ON, VACUUM
 from hydroarm.hydro.wrench_nb import FL_G, FL_LEN, FL_U, FL_UD, FL_V, fluid_wrenches
+from hydroarm.jit import jit, kernel
 
 #: rows of the rnea workspace W (…, 6)
 RNEA_W = 25

@@ -7,20 +7,11 @@ place; no helper allocates.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 from numpy.lib.stride_tricks import as_strided
 
 from hydroarm.dynamics.packing import B_PV, B_RV, COL_PA, COL_PB, COL_RA, COL_RB, COL_TYPE  # noqa: E402
-
-#: entry points and code that allocates or returns arrays
-jit = nb.njit(cache=True, fastmath=False, nogil=True, error_model="numpy")
-#: allocation-free kernels and helpers that return no arrays: compiled without Numba's reference
-#: counting (_nrt=False), so that array views and array-passing calls cost no atomic
-#: incref/decref (why: benchmarks/README.md); the callers (jit) own every array these see, so
-#: nothing can be freed early.
-#: Such a function must never allocate, nor return an array.
-kernel = nb.njit(cache=True, fastmath=False, nogil=True, error_model="numpy", _nrt=False)
+from hydroarm.jit import jit, kernel
 
 
 @kernel

@@ -283,9 +283,9 @@ def cd_speed_np(kind_name, speed, D, nu, cd=0.0, table_re=None, table_cd=None):
 def __getattr__(name: str):
     # cd_speed is compiled on first access, so importing this module stays free of Numba.
     if name == "cd_speed":
-        import numba as nb
+        from hydroarm.jit import kernel
 
-        fn = nb.njit(cache=True, nogil=True)(_cd_speed)
+        fn = kernel(_cd_speed)
         fn.__doc__ = _CD_SPEED_DOC
         globals()["cd_speed"] = fn
         return fn

@@ -28,9 +28,7 @@ import numpy as np
 from hydroarm.dynamics.packing import B_T
 from hydroarm.dynamics.spatial_nb import (
     field_mode_start,
-    jit,
     joint_transform,
-    kernel,
     world_pose_step,
 )
 from hydroarm.hydro.flow_nb import flow_at
@@ -56,6 +54,7 @@ from hydroarm.hydro.packing import (
 )
 from hydroarm.hydro.surface import wet_interval
 from hydroarm.hydro.wrench_nb import _crf_add, strip_drag
+from hydroarm.jit import jit, kernel
 
 _G2 = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
 

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 
-from hydroarm.dynamics.spatial_nb import kernel
 from hydroarm.hydro.packing import (
     F_CUR,
     F_DEPTH,
@@ -52,6 +51,7 @@ from hydroarm.hydro.waves import (
     W_SIN,
     WAVE_COLS,
 )
+from hydroarm.jit import kernel
 
 __all__ = ["depth_factors_at", "eta_at", "flow_at", "flow_views", "pack_flow", "schedule_scale"]
 

@@ -37,9 +37,9 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from hydroarm.dynamics.spatial_nb import kernel
 from hydroarm.hydro.flow_nb import eta_at
 from hydroarm.hydro.packing import F_AMP, F_HAS_SURF, F_NWAVES, F_SURF, flow_views, pack_flow
+from hydroarm.jit import kernel
 from hydroarm.validation import InputError
 
 if TYPE_CHECKING:

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 
-from hydroarm.dynamics.spatial_nb import kernel
 from hydroarm.hydro.drag_coefficient import cd_speed
 from hydroarm.hydro.packing import (
     E_AM,
@@ -57,6 +56,7 @@ from hydroarm.hydro.packing import (
     S_W1,
     S_W2,
 )
+from hydroarm.jit import kernel
 
 
 @kernel

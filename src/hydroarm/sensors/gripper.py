@@ -529,9 +529,9 @@ def _kernel():
     """The stepping loop, compiled on first use (Numba, cached on disk)."""
     global _COMPILED
     if _COMPILED is None:
-        import numba
+        from hydroarm.jit import jit
 
-        _COMPILED = numba.njit(cache=True)(_grip_steps)
+        _COMPILED = jit(_grip_steps)
     return _COMPILED
 
 

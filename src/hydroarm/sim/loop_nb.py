@@ -42,7 +42,7 @@ import numpy as np
 
 from hydroarm.dynamics.aba import aba_core, aba_workspace
 from hydroarm.dynamics.rnea import rnea_core, rnea_views, rnea_workspace_size
-from hydroarm.dynamics.spatial_nb import jit, kernel
+from hydroarm.jit import jit, kernel
 
 QD_BLOWUP = 1.0e4  # rad/s: a state this fast has diverged
 EV_LIMIT, EV_SATURATION, EV_STEP_ERROR = 0, 1, 2

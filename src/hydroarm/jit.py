@@ -1,0 +1,71 @@
+"""How hydroarm compiles with Numba: the two decorators every compiled function takes.
+
+Every Numba option the package uses is set here and nowhere else. Importing this module imports
+Numba (about 0.4 s), so the modules compiled on first use (``hydro/drag_coefficient.py``'s
+``cd_speed``, ``sensors/gripper.py``'s stepping loop) import it inside the function that
+compiles; ``import hydroarm`` stays free of Numba (tests/test_package.py, tests/test_startup.py).
+
+The options (:data:`OPTIONS`, both decorators):
+
+``cache=True``
+    The machine code is kept on disk (``__pycache__/*.nbi, *.nbc`` beside the source) and
+    loaded by the next process instead of compiled again (seconds to minutes for the
+    recursions). Numba keys a cache entry by the argument types, the CPU and the function's
+    bytecode, and drops a source file's entries when that file's size or modification time
+    changes, but the key holds *no option*: after changing one here, delete the ``*.nbi`` and
+    ``*.nbc`` files under ``src/hydroarm`` (or touch every ``*_nb.py`` and the other compiled
+    modules), or the other files' functions keep the machine code of the old options.
+``nogil=True``
+    The compiled code releases the GIL, so Python threads (a thread pool over scenarios, a GUI)
+    run kernels side by side. Nothing in the kernels touches Python objects; it costs nothing.
+``fastmath=False``
+    IEEE arithmetic: no reassociation, no assumption that values are finite. The tests compare
+    the kernels with closed forms and with the NumPy references to 1e-12, and NaN must
+    propagate to the finiteness checks of the public API; fast-math would break both.
+    (``False`` is Numba's default; it is spelled out because Numba inherits ``fastmath`` from the
+    caller into callees that do not set it.)
+``error_model="numpy"``
+    A float division by zero gives ±inf or NaN as in NumPy instead of raising
+    ``ZeroDivisionError``: no test-and-branch before every division in the hot loops, so LLVM can
+    vectorise them; the public API checks its inputs and its outputs' finiteness instead.
+
+:data:`kernel` adds one private option:
+
+``_nrt=False``
+    No Numba runtime (reference counting): a function compiled so does not increment and
+    decrement (atomically) the reference count of every array view it makes and of every array
+    it passes to a call. In the recursions that was most of the time: measured here (2-core
+    VM, seed arm, best of 9 rounds of 20 000 calls, the two builds alternately), the
+    one-buffer ABA ``aba_packed`` in seawater with a current costs XXX µs per call with it
+    and XXX µs without it, and the rigid ABA entry point XXX µs and XXX µs
+    (benchmarks/README.md, "Measured reasons"). The price: such a function must never allocate
+    (``np.empty``, ``np.zeros``, slicing into a new array is fine, ``.copy()`` is not) nor return
+    an array; Numba refuses to compile one that does ("Only accept returning of array passed
+    into the function as argument"). Its
+    callers (:data:`jit` functions, or Python) own every array it sees, so nothing is freed
+    early. ``_nrt`` is private to Numba; tests/test_jit.py fails, saying what to do, if a Numba
+    release drops it or stops honouring it.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Final
+
+import numba
+
+#: the options of every compiled function in hydroarm
+OPTIONS: Final[dict[str, Any]] = {
+    "cache": True,
+    "nogil": True,
+    "fastmath": False,
+    "error_model": "numpy",
+}
+#: the options of the allocation-free kernels: OPTIONS without Numba's reference counting
+KERNEL_OPTIONS: Final[dict[str, Any]] = {**OPTIONS, "_nrt": False}
+
+#: entry points, and code that allocates or returns arrays
+jit = numba.njit(**OPTIONS)
+#: allocation-free kernels and helpers that return no arrays (no reference counting)
+kernel = numba.njit(**KERNEL_OPTIONS)
+
+__all__ = ["KERNEL_OPTIONS", "OPTIONS", "jit", "kernel"]
