@@ -26,25 +26,32 @@ The options (:data:`OPTIONS`, both decorators):
     caller into callees that do not set it.)
 ``error_model="numpy"``
     A float division by zero gives ±inf or NaN as in NumPy instead of raising
-    ``ZeroDivisionError``: no test-and-branch before every division in the hot loops, so LLVM can
-    vectorise them; the public API checks its inputs and its outputs' finiteness instead.
+    ``ZeroDivisionError``: no test-and-branch (and exception path) before every division in the
+    hot loops; the public API checks its inputs' and its results' finiteness instead
+    (``hydroarm.validation``, ``dynamics/api.py``). Numba's default is "python", and a callee
+    that does not set it inherits its caller's: before this module ``cd_speed`` ran with the
+    numpy model inside the kernels and with the python one when called from Python.
 
 :data:`kernel` adds one private option:
 
 ``_nrt=False``
-    No Numba runtime (reference counting): a function compiled so does not increment and
+    No Numba runtime (NRT, reference counting): a function compiled so does not increment and
     decrement (atomically) the reference count of every array view it makes and of every array
-    it passes to a call. In the recursions that was most of the time: measured here (2-core
-    VM, seed arm, best of 9 rounds of 20 000 calls, the two builds alternately), the
-    one-buffer ABA ``aba_packed`` in seawater with a current costs XXX µs per call with it
-    and XXX µs without it, and the rigid ABA entry point XXX µs and XXX µs
-    (benchmarks/README.md, "Measured reasons"). The price: such a function must never allocate
-    (``np.empty``, ``np.zeros``, slicing into a new array is fine, ``.copy()`` is not) nor return
-    an array; Numba refuses to compile one that does ("Only accept returning of array passed
-    into the function as argument"). Its
-    callers (:data:`jit` functions, or Python) own every array it sees, so nothing is freed
-    early. ``_nrt`` is private to Numba; tests/test_jit.py fails, saying what to do, if a Numba
-    release drops it or stops honouring it.
+    it passes to a call. Measured on 2026-12-21 (2-core VM shared with other work, load ≈ 2;
+    seed arm; the resolved entry points, best of 9 rounds of 20 000 calls; six processes of
+    each build, alternately; the other build had ``_nrt`` removed here and nothing else): the
+    one-buffer ABA ``aba_packed`` in seawater with a current costs 5.5 µs per call without
+    NRT against 7.0 µs with it (best of the six; medians 5.7 and 8.5 µs), the rigid ABA
+    ``aba_rigid`` 3.2 µs against 4.0 µs: about a fifth of the time of a 3-joint ABA
+    (benchmarks/README.md, "Measured reasons", has the history). The price: such a function
+    must never allocate (``np.empty``, ``np.zeros``, ``.copy()``, ``a + b`` of arrays; a view
+    ``a[i:]`` is fine) nor return an array; Numba refuses to compile one that does ("Only
+    accept returning of array passed into the function as argument"). Its callers (:data:`jit`
+    functions, or Python) own every array it sees, so nothing is freed early. Numba's callees
+    inherit ``_nrt`` unless they set it, so every compiled function here sets its options
+    explicitly through one of the two decorators. ``_nrt`` is private to Numba:
+    tests/test_jit.py fails, saying what to do, if a Numba release drops it or stops honouring
+    it.
 """
 
 from __future__ import annotations
