@@ -20,6 +20,8 @@ SRC = Path(hydroarm.__file__).parent
 DECORATOR = re.compile(r"\bnjit\b|\bnumba\.jit\b|\bnb\.jit\b|\b_nrt\b|@numba\.|@nb\.")
 #: a module compiled with the decorators of hydroarm.jit
 USES_JIT = re.compile(r"^\s*from hydroarm\.jit import", re.MULTILINE)
+#: a function decorated at module level with one of its decorators
+DECORATED = re.compile(r"^@(?:jit|kernel)\n", re.MULTILINE)
 
 
 def _uncached(options: dict) -> dict:
@@ -45,8 +47,10 @@ def test_every_compiled_function_has_the_options_of_hydroarm_jit():
     from hydroarm.hydro import drag_coefficient
     from hydroarm.sensors import gripper
 
-    modules = [_module(p) for p in sorted(SRC.rglob("*.py")) if USES_JIT.search(p.read_text())]
+    texts = {p: p.read_text(encoding="utf-8") for p in sorted(SRC.rglob("*.py"))}
+    modules = [_module(p) for p, text in texts.items() if USES_JIT.search(text)]
     assert len(modules) >= 12, modules  # the kernels' modules, drag_coefficient, gripper
+    decorated = sum(len(DECORATED.findall(text)) for text in texts.values())
     found = {}
     for name in modules:
         for obj in vars(importlib.import_module(name)).values():
@@ -55,6 +59,7 @@ def test_every_compiled_function_has_the_options_of_hydroarm_jit():
     lazy = [drag_coefficient.cd_speed, gripper._kernel()]  # compiled on first use
     for obj in lazy:
         found[obj.py_func.__qualname__, obj.py_func.__module__] = obj
+    assert len(found) == decorated + len(lazy), sorted(found)  # every one of them is checked
     want = {
         "jit": numba.njit(**_uncached(OPTIONS))(lambda: None).targetoptions,
         "kernel": numba.njit(**_uncached(KERNEL_OPTIONS))(lambda: None).targetoptions,
