@@ -89,9 +89,10 @@ def _segment_names(model: Model) -> tuple[str, ...]:
     return tuple(names)
 
 
-def _warn_reynolds(model: Model, hyd) -> None:
+def _warn_reynolds(model: Model, hyd, stacklevel: int = 4) -> None:
     """One ReynoldsRangeWarning per segment whose correlation was used above its range, naming
-    the link and the segment and giving the largest Re met."""
+    the link and the segment and giving the largest Re met (``stacklevel`` as for
+    drag_coefficient.warn_reynolds, counted from here)."""
     REMAX = hyd[6]
     limits = model.derived("hydro.re_limits", _reynolds_limits)
     over = np.flatnonzero(limits < REMAX)
@@ -104,7 +105,7 @@ def _warn_reynolds(model: Model, hyd) -> None:
     names = model.derived("hydro.segment_names", _segment_names)
     for k in over:
         kind = DRAG_KINDS[int(P.seg_drag_kind[k])]
-        warn_reynolds(kind, float(REMAX[k]), names[k], stacklevel=4)
+        warn_reynolds(kind, float(REMAX[k]), names[k], stacklevel=stacklevel)
 
 
 def as_states(
@@ -252,8 +253,11 @@ def inverse_dynamics(
     external wrenches on the links (n, 6) or (N, n, 6), [n; f] in link coordinates about each
     link's origin.
     """
+    if method == "rnea":
+        from hydroarm.dynamics.handle import prepared
+
+        return prepared(model, env, base)._inverse(q, qd, qdd, t, friction, fext, 4)
     (Q, QD, QDD), single = as_states(model, [("q", q), ("qd", qd), ("qdd", qdd)])
-    N = Q.shape[0]
     env = as_environment(env)
     bm = as_base_motion(base)
     if method == "lagrange":
@@ -267,17 +271,7 @@ def inverse_dynamics(
         if friction:
             tau = tau + joint_friction(model, QD)
         return _finish(tau, single)
-    if method != "rnea":
-        raise InputError(f"method must be 'rnea' or 'lagrange', got {method!r}")
-    from hydroarm.dynamics.rnea import rnea_batch
-
-    rows, hyd = fluid_arrays(model, env)
-    B = base_array(bm, t, N, env)
-    F, use = _fext(model, fext, N, single)
-    tau = np.empty((N, model.dof))
-    rnea_batch(rows, Q, QD, QDD, B, F, use, bool(friction), hyd, tau)
-    _warn_reynolds(model, hyd)
-    return _finish(tau, single)
+    raise InputError(f"method must be 'rnea' or 'lagrange', got {method!r}")
 
 
 def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
@@ -303,42 +297,18 @@ def mass_matrix(model: Model, q, env=None, base=None, t=0.0) -> np.ndarray:
     """Joint-space mass matrix M(q) (n, n) or (N, n, n), armature included (CRBA); in a
     fluid M_RB + M_A, the added mass of the links' strips (with a free surface: of their
     wetted parts, for the base pose at ``t``)."""
-    from hydroarm.dynamics.crba import crba, crba_batch
-    from hydroarm.dynamics.packing import COL_I
-    from hydroarm.hydro.packing import field_mode
+    from hydroarm.dynamics.handle import prepared
 
-    (Q,), single = as_states(model, [("q", q)])
-    env = as_environment(env)
-    rows, hyd = fluid_arrays(model, env)
-    N, n = Q.shape
-    M = np.empty((N, n, n))
-    if field_mode(env):
-        DM = _wet_added_mass(model, env, rows, hyd, Q, base, t)
-        for k in range(N):
-            rk = rows.copy()
-            rk[:, COL_I : COL_I + 36] += DM[k].reshape(n, 36)
-            crba(rk, Q[k], M[k])
-        return _finish(M, single)
-    crba_batch(rows, Q, M)
-    return _finish(M, single)
+    return prepared(model, env, base).mass_matrix(q, t)
 
 
 def forward_dynamics(
     model: Model, q, qd, tau, env=None, base=None, t=0.0, friction: bool = True, fext=None
 ) -> np.ndarray:
     """Joint accelerations q̈ (n,) or (N, n) under torques τ (ABA), in ``env``."""
-    (Q, QD, TAU), single = as_states(model, [("q", q), ("qd", qd), ("tau", tau)])
-    N = Q.shape[0]
-    from hydroarm.dynamics.aba import aba_batch
+    from hydroarm.dynamics.handle import prepared
 
-    env = as_environment(env)
-    rows, hyd = fluid_arrays(model, env)
-    B = base_array(as_base_motion(base), t, N, env)
-    F, use = _fext(model, fext, N, single)
-    qdd = np.empty((N, model.dof))
-    aba_batch(rows, Q, QD, TAU, B, F, use, bool(friction), hyd, qdd)
-    _warn_reynolds(model, hyd)
-    return _finish(qdd, single)
+    return prepared(model, env, base)._forward(q, qd, tau, t, friction, fext, 4)
 
 
 def static_environment(env):
@@ -356,19 +326,9 @@ def gravity_torque(model: Model, q, env=None, base=None, t=0.0) -> np.ndarray:
     """Torques that hold the arm still against gravity and, in a fluid, buoyancy: G(q) (n,)
     or (N, n). The base motion's pose at ``t`` sets the direction of gravity (and, with a free
     surface, how deep the arm is)."""
-    (Q,), single = as_states(model, [("q", q)])
-    Z = np.zeros_like(Q)
-    bm = as_base_motion(base)
-    pose = bm.state(float(t)).pose
-    return inverse_dynamics(
-        model,
-        Q[0] if single else Q,
-        Z[0] if single else Z,
-        Z[0] if single else Z,
-        env=static_environment(env),
-        base=pose,
-        friction=False,
-    )
+    from hydroarm.dynamics.handle import prepared
+
+    return prepared(model, env, base).gravity(q, t)
 
 
 def coriolis_matrix(model: Model, q, qd, env=None, base=None, t=0.0) -> np.ndarray:
