@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from hydroarm.base_motion import BaseMotion, as_base_motion
+from hydroarm.base_motion import as_base_motion
 from hydroarm.dynamics.aba import aba_batch, aba_core, aba_views, aba_workspace_size
 from hydroarm.dynamics.api import _fext as fext_array
 from hydroarm.dynamics.api import (
@@ -55,6 +55,7 @@ NONFINITE_INPUT, NONFINITE_RESULT, ABOVE_REYNOLDS_RANGE = 1, 2, 4
 _PLAIN_MASK = 0x501
 _PLAIN = np.empty(1).flags.num & _PLAIN_MASK
 _F8 = np.dtype(np.float64)
+_ARRAY = np.ndarray
 #: the cache key part of an argument that cannot be a key (such handles are not kept)
 _UNKEYED = object()
 
@@ -197,17 +198,27 @@ class Dynamics:
         return self._inverse(q, qd, qdd, t, friction, fext, 4)
 
     def _inverse(self, q, qd, qdd, t, friction, fext, stacklevel: int) -> np.ndarray:
+        one = self._one
         if (
-            fext is None
+            type(q) is _ARRAY
+            and type(qd) is _ARRAY
+            and type(qdd) is _ARRAY
+            and q.shape == one
+            and qd.shape == one
+            and qdd.shape == one
+            and q.dtype is _F8
+            and qd.dtype is _F8
+            and qdd.dtype is _F8
+            and q.flags.num & _PLAIN_MASK == _PLAIN
+            and qd.flags.num & _PLAIN_MASK == _PLAIN
+            and qdd.flags.num & _PLAIN_MASK == _PLAIN
+            and type(t) is float
+            and fext is None
             and self.steady
-            and (type(t) is float or type(t) is int)
-            and self._plain(q)
-            and self._plain(qd)
-            and self._plain(qdd)
         ):
             tau = np.empty(self.n)
             status = inverse_one(
-                self._MB, self._limits, q, qd, qdd, self._row, float(t), bool(friction), tau
+                self._MB, self._limits, q, qd, qdd, self._row, t, bool(friction), tau
             )
             if status == 0:
                 return tau
@@ -226,17 +237,27 @@ class Dynamics:
         return self._forward(q, qd, tau, t, friction, fext, 4)
 
     def _forward(self, q, qd, tau, t, friction, fext, stacklevel: int) -> np.ndarray:
+        one = self._one
         if (
-            fext is None
+            type(q) is _ARRAY
+            and type(qd) is _ARRAY
+            and type(tau) is _ARRAY
+            and q.shape == one
+            and qd.shape == one
+            and tau.shape == one
+            and q.dtype is _F8
+            and qd.dtype is _F8
+            and tau.dtype is _F8
+            and q.flags.num & _PLAIN_MASK == _PLAIN
+            and qd.flags.num & _PLAIN_MASK == _PLAIN
+            and tau.flags.num & _PLAIN_MASK == _PLAIN
+            and type(t) is float
+            and fext is None
             and self.steady
-            and (type(t) is float or type(t) is int)
-            and self._plain(q)
-            and self._plain(qd)
-            and self._plain(tau)
         ):
             qdd = np.empty(self.n)
             status = forward_one(
-                self._MB, self._limits, q, qd, tau, self._row, float(t), bool(friction), qdd
+                self._MB, self._limits, q, qd, tau, self._row, t, bool(friction), qdd
             )
             if status == 0:
                 return qdd
@@ -305,25 +326,28 @@ CACHE_LEN = 16
 
 def _key_of(x):
     """What identifies an ``env`` or ``base`` argument in the handle cache: None and preset
-    names as they are, an Environment or BaseMotion by identity (the cache keeps the object,
-    so its id stays its own), a pose by its values; _UNKEYED if it cannot be a key."""
-    if x is None or isinstance(x, str):
+    names as they are, a pose (an array or nested lists) by its values, any other object (an
+    Environment, a BaseMotion: immutable) by identity — the cache keeps the object, so its id
+    stays its own; _UNKEYED if it cannot be a key."""
+    if x is None or type(x) is str:
         return x
-    from hydroarm.hydro.environment import Environment
+    if isinstance(x, np.ndarray | list | tuple):
+        try:
+            a = np.asarray(x, dtype=float)
+        except (TypeError, ValueError):
+            return _UNKEYED
+        return ("values", a.shape, a.tobytes())
+    return id(x)
 
-    if isinstance(x, Environment | BaseMotion):
-        return id(x)
-    try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        return _UNKEYED
-    return ("values", a.shape, a.tobytes())
+
+def _new_cache(model: Model) -> dict:
+    return {}
 
 
 def prepared(model: Model, env=None, base=None) -> Dynamics:
     """The Dynamics handle of ``model`` in ``env`` on ``base``, made once and kept on the
     model (at most CACHE_LEN per model)."""
-    cache = model.derived("dynamics.handles", lambda mdl: {})
+    cache = model.derived("dynamics.handles", _new_cache)
     key = (_key_of(env), _key_of(base))
     hit = cache.get(key)
     if hit is not None:
