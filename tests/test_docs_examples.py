@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import hydroarm
 from oracles import pinocchio_mass_com
@@ -74,6 +75,27 @@ def test_dynamics_doc_worked_example():
         [2.238206, -13.159125, 19.680084],
         **tol,
     )
+
+
+def test_dynamics_doc_prepared_handle_example():
+    from hydroarm.errors import InputError
+
+    dyn = hydroarm.Dynamics("seed", "seawater")
+    q, qd, qdd = np.array([0.3, -0.7, 0.5]), np.array([0.5, -0.4, 0.8]), np.array([0.2, 0.1, -0.3])
+    tol = dict(rtol=0, atol=5e-7)
+    tau = dyn.inverse(q, qd, qdd)
+    np.testing.assert_allclose(tau, [0.555680, 2.146598, 1.105009], **tol)
+    np.testing.assert_allclose(dyn.forward(q, qd, tau), qdd, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        dyn.mass_matrix(q),
+        [[0.716913, 0, 0], [0, 0.963289, 0.272728], [0, 0.272728, 0.112066]],
+        **tol,
+    )
+    np.testing.assert_allclose(dyn.gravity(q), [0, 2.469236, 0.983722], **tol)
+    arm = hydroarm.load_model("seed")
+    np.testing.assert_array_equal(tau, hydroarm.inverse_dynamics(arm, q, qd, qdd, env="seawater"))
+    with pytest.raises(InputError, match=r"qdd\[1\] is nan \(joint 2\): states must be finite"):
+        dyn.inverse(q, qd, [0.2, np.nan, -0.3])
 
 
 def test_hydrodynamics_doc_worked_example():

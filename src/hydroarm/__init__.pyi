@@ -6,7 +6,7 @@ from .base_motion import BaseMotion as BaseMotion
 from .base_motion import ConstantAcceleration as ConstantAcceleration
 from .base_motion import ConstantVelocity as ConstantVelocity
 from .base_motion import FixedBase as FixedBase
-from .dynamics import Dynamics as Dynamics
+from .dynamics.handle import Dynamics as Dynamics
 from .dynamics import coriolis_matrix as coriolis_matrix
 from .dynamics import forward_dynamics as forward_dynamics
 from .dynamics import gravity_torque as gravity_torque

@@ -48,14 +48,9 @@ from hydroarm.dynamics.spatial_nb import jit, kernel
 from hydroarm.hydro.packing import field_mode
 from hydroarm.model.model import Model
 
-#: status bits of the fast-path kernels
-NONFINITE_INPUT, NONFINITE_RESULT, ABOVE_REYNOLDS_RANGE = 1, 2, 4
-#: numpy's flag bits a fast-path array needs: C-contiguous, aligned, writeable (Numba compiles
-#: another overload for any other kind, so those go through the general path's conversion)
-_PLAIN_MASK = 0x501
-_PLAIN = np.empty(1).flags.num & _PLAIN_MASK
-_F8 = np.dtype(np.float64)
-_ARRAY = np.ndarray
+#: status bits of the fast-path kernels (BAD_INPUT: a wrong length or a non-finite entry,
+#: nothing computed)
+BAD_INPUT, NONFINITE_RESULT, ABOVE_REYNOLDS_RANGE = 1, 2, 4
 #: the cache key part of an argument that cannot be a key (such handles are not kept)
 _UNKEYED = object()
 
@@ -67,6 +62,12 @@ def all_finite(x):
         if not math.isfinite(x[k]):
             return False
     return True
+
+
+@kernel
+def same_length(n, a, b, c, d):
+    """Whether the 1-D arrays a, b, c, d all have n entries."""
+    return a.shape[0] == n and b.shape[0] == n and c.shape[0] == n and d.shape[0] == n
 
 
 @kernel
@@ -96,11 +97,13 @@ def base_at(base, t, out):
 def inverse_one(MB, limits, q, qd, qdd, base, t, friction, tau):
     """τ (n,) for one state on the packed buffer MB (dynamics/packed.py; its friction flag is
     ignored for ``friction``), the base row ``base`` at time ``t``; returns the status bits
-    (NONFINITE_INPUT: nothing computed)."""
-    if not (all_finite(q) and all_finite(qd) and all_finite(qdd) and math.isfinite(t)):
-        return NONFINITE_INPUT
+    (BAD_INPUT: nothing computed)."""
     rows, hyd, _ = unpack(MB)
     n = rows.shape[0]
+    if not (same_length(n, q, qd, qdd, tau) and math.isfinite(t)):
+        return BAD_INPUT
+    if not (all_finite(q) and all_finite(qd) and all_finite(qdd)):
+        return BAD_INPUT
     F, Rs, ps, W, FL = rnea_views(np.empty(rnea_workspace_size(n)), n)
     remax = np.zeros(hyd[6].shape[0])
     b = np.empty(BASE_LEN)
@@ -114,10 +117,12 @@ def inverse_one(MB, limits, q, qd, qdd, base, t, friction, tau):
 @jit
 def forward_one(MB, limits, q, qd, tau, base, t, friction, qdd):
     """q̈ (n,) for one state on MB, as inverse_one; returns the status bits."""
-    if not (all_finite(q) and all_finite(qd) and all_finite(tau) and math.isfinite(t)):
-        return NONFINITE_INPUT
     rows, hyd, _ = unpack(MB)
     n = rows.shape[0]
+    if not (same_length(n, q, qd, tau, qdd) and math.isfinite(t)):
+        return BAD_INPUT
+    if not (all_finite(q) and all_finite(qd) and all_finite(tau)):
+        return BAD_INPUT
     ws = aba_views(np.empty(aba_workspace_size(n)), n)
     remax = np.zeros(hyd[6].shape[0])
     b = np.empty(BASE_LEN)
@@ -131,9 +136,9 @@ def forward_one(MB, limits, q, qd, tau, base, t, friction, qdd):
 @jit
 def mass_one(rows, q, M):
     """M (n, n) for one configuration (CRBA on ``rows``); returns the status bits."""
-    if not all_finite(q):
-        return NONFINITE_INPUT
     n = rows.shape[0]
+    if not (q.shape[0] == n and M.shape[0] == n and M.shape[1] == n and all_finite(q)):
+        return BAD_INPUT
     crba_core(
         rows, q, M, np.empty((n, 6, 6)), np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((3, 6, 6))
     )
@@ -163,7 +168,6 @@ class Dynamics:
         self.env = as_environment(env)
         self.base = as_base_motion(base)
         self.n = model.dof
-        self._one = (self.n,)
         self.rows, self._hyd = fluid_arrays(model, self.env)
         self._MB = pack_model(model, self.env)
         self._limits = np.array(model.derived("hydro.re_limits", _reynolds_limits), dtype=float)
@@ -179,47 +183,27 @@ class Dynamics:
         self.steady = not self.base.moving and not scheduled
         self._row = base_array(self.base, 0.0, 1, env)[0] if self.steady else None
         self._static = None
+        _seal_fast_path(self)
 
     def __repr__(self) -> str:
         env = "vacuum" if self.env is None else (self.env.name or "custom")
         return f"Dynamics({self.model.name!r}, env={env!r}, steady={self.steady})"
 
     # ------------------------------------------------------------------ the fast path
-    def _plain(self, a) -> bool:
-        return (
-            type(a) is np.ndarray
-            and a.dtype is _F8
-            and a.shape == self._one
-            and a.flags.num & _PLAIN_MASK == _PLAIN
-        )
-
     def inverse(self, q, qd, qdd, t=0.0, *, friction=True, fext=None) -> np.ndarray:
         """Joint torques τ (n,) or (N, n) for the motion q, q̇, q̈ (inverse_dynamics)."""
         return self._inverse(q, qd, qdd, t, friction, fext, 4)
 
     def _inverse(self, q, qd, qdd, t, friction, fext, stacklevel: int) -> np.ndarray:
-        one = self._one
-        if (
-            type(q) is _ARRAY
-            and type(qd) is _ARRAY
-            and type(qdd) is _ARRAY
-            and q.shape == one
-            and qd.shape == one
-            and qdd.shape == one
-            and q.dtype is _F8
-            and qd.dtype is _F8
-            and qdd.dtype is _F8
-            and q.flags.num & _PLAIN_MASK == _PLAIN
-            and qd.flags.num & _PLAIN_MASK == _PLAIN
-            and qdd.flags.num & _PLAIN_MASK == _PLAIN
-            and type(t) is float
-            and fext is None
-            and self.steady
-        ):
+        if fext is None and type(t) is float:
             tau = np.empty(self.n)
-            status = inverse_one(
-                self._MB, self._limits, q, qd, qdd, self._row, t, bool(friction), tau
-            )
+            row = self._row if self.steady else base_array(self.base, t, 1, self.env)[0]
+            try:
+                status = inverse_one(
+                    self._MB, self._limits, q, qd, qdd, row, t, bool(friction), tau
+                )
+            except TypeError:  # not plain float arrays (n,): the general path converts them
+                status = BAD_INPUT
             if status == 0:
                 return tau
         (Q, QD, QDD), single = as_states(self.model, [("q", q), ("qd", qd), ("qdd", qdd)])
@@ -237,28 +221,15 @@ class Dynamics:
         return self._forward(q, qd, tau, t, friction, fext, 4)
 
     def _forward(self, q, qd, tau, t, friction, fext, stacklevel: int) -> np.ndarray:
-        one = self._one
-        if (
-            type(q) is _ARRAY
-            and type(qd) is _ARRAY
-            and type(tau) is _ARRAY
-            and q.shape == one
-            and qd.shape == one
-            and tau.shape == one
-            and q.dtype is _F8
-            and qd.dtype is _F8
-            and tau.dtype is _F8
-            and q.flags.num & _PLAIN_MASK == _PLAIN
-            and qd.flags.num & _PLAIN_MASK == _PLAIN
-            and tau.flags.num & _PLAIN_MASK == _PLAIN
-            and type(t) is float
-            and fext is None
-            and self.steady
-        ):
+        if fext is None and type(t) is float:
             qdd = np.empty(self.n)
-            status = forward_one(
-                self._MB, self._limits, q, qd, tau, self._row, t, bool(friction), qdd
-            )
+            row = self._row if self.steady else base_array(self.base, t, 1, self.env)[0]
+            try:
+                status = forward_one(
+                    self._MB, self._limits, q, qd, tau, row, t, bool(friction), qdd
+                )
+            except TypeError:  # not plain float arrays (n,): the general path converts them
+                status = BAD_INPUT
             if status == 0:
                 return qdd
         (Q, QD, TAU), single = as_states(self.model, [("q", q), ("qd", qd), ("tau", tau)])
@@ -280,9 +251,13 @@ class Dynamics:
     def mass_matrix(self, q, t=0.0) -> np.ndarray:
         """Joint-space mass matrix M(q) (n, n) or (N, n, n), added mass included
         (mass_matrix)."""
-        if not self._field and self._plain(q):
+        if not self._field:
             M = np.empty((self.n, self.n))
-            if mass_one(self.rows, q, M) == 0:
+            try:
+                status = mass_one(self.rows, q, M)
+            except TypeError:  # not a plain float array (n,): the general path converts it
+                status = BAD_INPUT
+            if status == 0:
                 return M
         (Q,), single = as_states(self.model, [("q", q)])
         N, n = Q.shape
@@ -318,6 +293,29 @@ class Dynamics:
     def coriolis(self, q, qd, t=0.0) -> np.ndarray:
         """Coriolis matrix C(q, q̇) (n, n) or (N, n, n), Ṁ − 2C skew (coriolis_matrix)."""
         return coriolis_matrix(self.model, q, qd, env=self.env, base=self.base, t=t)
+
+
+_sealed = False
+
+
+def _seal_fast_path(dyn: Dynamics) -> None:
+    """Compile (or load) the fast-path kernels for plain arrays once per process, then let
+    Numba compile no other overload of them: any other argument (a list, a float32, read-only
+    or strided array, a batch) makes the call raise TypeError, and the handle takes the general
+    path, which converts it. This spares the per-call Python checks of dtype, shape and flags
+    (≈ 1.5 µs for three arrays); tests/test_dynamics_handle.py checks that Numba still works so."""
+    global _sealed
+    if _sealed:
+        return
+    n = dyn.n
+    z, out, M = np.zeros(n), np.empty(n), np.empty((n, n))
+    row = base_array(dyn.base, 0.0, 1, dyn.env)[0]
+    inverse_one(dyn._MB, dyn._limits, z, z, z, row, 0.0, True, out)
+    forward_one(dyn._MB, dyn._limits, z, z, z, row, 0.0, True, out)
+    mass_one(dyn.rows, z, M)
+    for kernel_ in (inverse_one, forward_one, mass_one):
+        kernel_.disable_compile()
+    _sealed = True
 
 
 #: handles kept per model (the most recently made first out when full)
