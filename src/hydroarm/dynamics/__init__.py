@@ -11,10 +11,8 @@ from hydroarm.dynamics.api import (
     joint_friction,
     mass_matrix,
 )
-from hydroarm.dynamics.handle import Dynamics
 
 __all__ = [
-    "Dynamics",
     "InverseDynamicsDetails",
     "coriolis_matrix",
     "forward_dynamics",
