@@ -303,3 +303,29 @@ def test_module_functions_keep_one_handle_per_model_env_and_base():
         hydroarm.inverse_dynamics(arm, q, q, q, env="seawater"),
         hydroarm.inverse_dynamics(arm, q, q, q, env=SEA),
     )
+
+
+def test_the_fast_path_kernels_compile_one_overload_only():
+    """Numba's Dispatcher.disable_compile keeps other argument types out of the fast path: a
+    float32 array makes the compiled call raise TypeError (instead of compiling another
+    overload), and the handle converts it on the general path. Fails if Numba drops or changes
+    disable_compile."""
+    dyn = Dynamics(SEED, SEA)
+    for kernel in (handle.inverse_one, handle.forward_one, handle.mass_one):
+        assert len(kernel.overloads) == 1
+    q = np.array([0.3, -0.7, 0.5])
+    out = np.empty(3)
+    with pytest.raises(TypeError):
+        handle.inverse_one(
+            dyn._MB, dyn._limits, q.astype(np.float32), q, q, dyn._row, 0.0, True, out
+        )
+    assert len(handle.inverse_one.overloads) == 1
+    np.testing.assert_array_equal(
+        dyn.inverse(q.astype(np.float32), q, q),
+        dyn.inverse(q.astype(np.float32).astype(float), q, q),
+    )
+    # a wrong length is bad input for the kernel (nothing computed), named by the general path
+    assert (
+        handle.inverse_one(dyn._MB, dyn._limits, q[:2].copy(), q, q, dyn._row, 0.0, True, out)
+        == handle.BAD_INPUT
+    )
