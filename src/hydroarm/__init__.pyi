@@ -6,13 +6,13 @@ from .base_motion import BaseMotion as BaseMotion
 from .base_motion import ConstantAcceleration as ConstantAcceleration
 from .base_motion import ConstantVelocity as ConstantVelocity
 from .base_motion import FixedBase as FixedBase
-from .dynamics.handle import Dynamics as Dynamics
 from .dynamics import coriolis_matrix as coriolis_matrix
 from .dynamics import forward_dynamics as forward_dynamics
 from .dynamics import gravity_torque as gravity_torque
 from .dynamics import inverse_dynamics as inverse_dynamics
 from .dynamics import inverse_dynamics_details as inverse_dynamics_details
 from .dynamics import mass_matrix as mass_matrix
+from .dynamics.handle import Dynamics as Dynamics
 from .errors import DivergenceError as DivergenceError
 from .errors import HydroarmError as HydroarmError
 from .errors import InputError as InputError

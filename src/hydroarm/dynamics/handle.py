@@ -183,7 +183,6 @@ class Dynamics:
         self.steady = not self.base.moving and not scheduled
         self._row = base_array(self.base, 0.0, 1, env)[0] if self.steady else None
         self._static = None
-        _seal_fast_path(self)
 
     def __repr__(self) -> str:
         env = "vacuum" if self.env is None else (self.env.name or "custom")
@@ -196,6 +195,9 @@ class Dynamics:
 
     def _inverse(self, q, qd, qdd, t, friction, fext, stacklevel: int) -> np.ndarray:
         if fext is None and type(t) is float:
+            if inverse_one not in _SEALED:
+                z = np.zeros(self.n)
+                _seal(inverse_one, self._MB, self._limits, z, z, z, self._base_row(), 0.0, True, z)
             tau = np.empty(self.n)
             row = self._row if self.steady else base_array(self.base, t, 1, self.env)[0]
             try:
@@ -222,6 +224,9 @@ class Dynamics:
 
     def _forward(self, q, qd, tau, t, friction, fext, stacklevel: int) -> np.ndarray:
         if fext is None and type(t) is float:
+            if forward_one not in _SEALED:
+                z = np.zeros(self.n)
+                _seal(forward_one, self._MB, self._limits, z, z, z, self._base_row(), 0.0, True, z)
             qdd = np.empty(self.n)
             row = self._row if self.steady else base_array(self.base, t, 1, self.env)[0]
             try:
@@ -242,6 +247,10 @@ class Dynamics:
         _warn_reynolds(self.model, hyd, stacklevel)
         return _finish(qdd, single)
 
+    def _base_row(self) -> np.ndarray:
+        """The base row (BASE_LEN,) at t = 0."""
+        return base_array(self.base, 0.0, 1, self.env)[0]
+
     def _fresh_hyd(self) -> tuple:
         """The packed fluid with a fresh REMAX (the kernels write it; one per call)."""
         h = self._hyd
@@ -253,6 +262,8 @@ class Dynamics:
         (mass_matrix)."""
         if not self._field:
             M = np.empty((self.n, self.n))
+            if mass_one not in _SEALED:
+                _seal(mass_one, self.rows, np.zeros(self.n), M)
             try:
                 status = mass_one(self.rows, q, M)
             except TypeError:  # not a plain float array (n,): the general path converts it
@@ -295,27 +306,21 @@ class Dynamics:
         return coriolis_matrix(self.model, q, qd, env=self.env, base=self.base, t=t)
 
 
-_sealed = False
+#: the fast-path kernels already compiled (or loaded) for plain arrays and closed to others
+_SEALED: set = set()
 
 
-def _seal_fast_path(dyn: Dynamics) -> None:
-    """Compile (or load) the fast-path kernels for plain arrays once per process, then let
-    Numba compile no other overload of them: any other argument (a list, a float32, read-only
-    or strided array, a batch) makes the call raise TypeError, and the handle takes the general
-    path, which converts it. This spares the per-call Python checks of dtype, shape and flags
-    (≈ 1.5 µs for three arrays); tests/test_dynamics_handle.py checks that Numba still works so."""
-    global _sealed
-    if _sealed:
-        return
-    n = dyn.n
-    z, out, M = np.zeros(n), np.empty(n), np.empty((n, n))
-    row = base_array(dyn.base, 0.0, 1, dyn.env)[0]
-    inverse_one(dyn._MB, dyn._limits, z, z, z, row, 0.0, True, out)
-    forward_one(dyn._MB, dyn._limits, z, z, z, row, 0.0, True, out)
-    mass_one(dyn.rows, z, M)
-    for kernel_ in (inverse_one, forward_one, mass_one):
-        kernel_.disable_compile()
-    _sealed = True
+def _seal(kernel_, *args) -> None:
+    """Compile (or load) the fast-path kernel ``kernel_`` for plain arrays (``args``), once per
+    process, then let Numba compile no other overload of it: any other argument (a list, a
+    float32, read-only or strided array, a batch) makes the call raise TypeError, and the
+    handle takes the general path, which converts it. This spares the per-call Python checks
+    of dtype, shape and flags (≈ 1.5 µs for three arrays); tests/test_dynamics_handle.py checks
+    that Numba still works so. Done at a kernel's first use, so that a process calling only
+    batches never loads it."""
+    kernel_(*args)
+    kernel_.disable_compile()
+    _SEALED.add(kernel_)
 
 
 #: handles kept per model (the most recently made first out when full)
