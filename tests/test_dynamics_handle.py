@@ -176,6 +176,7 @@ def test_one_state_takes_the_compiled_fast_path(monkeypatch):
     np.testing.assert_array_equal(dyn.inverse(q, qd, qdd), tau)
     np.testing.assert_array_equal(dyn.forward(q, qd, tau), qdd_back)
     np.testing.assert_array_equal(dyn.mass_matrix(q), M)
+    np.testing.assert_array_equal(dyn.inverse(q, qd, qdd, np.float64(0.0)), tau)  # a NumPy time
     assert calls == []
     ro = q.copy()
     ro.setflags(write=False)

@@ -194,7 +194,7 @@ class Dynamics:
         return self._inverse(q, qd, qdd, t, friction, fext, 4)
 
     def _inverse(self, q, qd, qdd, t, friction, fext, stacklevel: int) -> np.ndarray:
-        if fext is None and type(t) is float:
+        if fext is None and isinstance(t, float):
             if inverse_one not in _SEALED:
                 z = np.zeros(self.n)
                 _seal(inverse_one, self._MB, self._limits, z, z, z, self._base_row(), 0.0, True, z)
@@ -223,7 +223,7 @@ class Dynamics:
         return self._forward(q, qd, tau, t, friction, fext, 4)
 
     def _forward(self, q, qd, tau, t, friction, fext, stacklevel: int) -> np.ndarray:
-        if fext is None and type(t) is float:
+        if fext is None and isinstance(t, float):
             if forward_one not in _SEALED:
                 z = np.zeros(self.n)
                 _seal(forward_one, self._MB, self._limits, z, z, z, self._base_row(), 0.0, True, z)
