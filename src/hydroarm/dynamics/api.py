@@ -232,6 +232,19 @@ def _finish(out: np.ndarray, single: bool) -> np.ndarray:
     return out[0] if single else out
 
 
+_PREPARED: list = []
+
+
+def _prepared(model: Model, env, base):
+    """handle.prepared (the Dynamics handle kept per model), imported on first use: the handle
+    module builds on this one."""
+    if not _PREPARED:
+        from hydroarm.dynamics.handle import prepared
+
+        _PREPARED.append(prepared)
+    return _PREPARED[0](model, env, base)
+
+
 def inverse_dynamics(
     model: Model,
     q,
@@ -254,9 +267,7 @@ def inverse_dynamics(
     link's origin.
     """
     if method == "rnea":
-        from hydroarm.dynamics.handle import prepared
-
-        return prepared(model, env, base)._inverse(q, qd, qdd, t, friction, fext, 4)
+        return _prepared(model, env, base)._inverse(q, qd, qdd, t, friction, fext, 4)
     (Q, QD, QDD), single = as_states(model, [("q", q), ("qd", qd), ("qdd", qdd)])
     env = as_environment(env)
     bm = as_base_motion(base)
@@ -297,18 +308,14 @@ def mass_matrix(model: Model, q, env=None, base=None, t=0.0) -> np.ndarray:
     """Joint-space mass matrix M(q) (n, n) or (N, n, n), armature included (CRBA); in a
     fluid M_RB + M_A, the added mass of the links' strips (with a free surface: of their
     wetted parts, for the base pose at ``t``)."""
-    from hydroarm.dynamics.handle import prepared
-
-    return prepared(model, env, base).mass_matrix(q, t)
+    return _prepared(model, env, base).mass_matrix(q, t)
 
 
 def forward_dynamics(
     model: Model, q, qd, tau, env=None, base=None, t=0.0, friction: bool = True, fext=None
 ) -> np.ndarray:
     """Joint accelerations q̈ (n,) or (N, n) under torques τ (ABA), in ``env``."""
-    from hydroarm.dynamics.handle import prepared
-
-    return prepared(model, env, base)._forward(q, qd, tau, t, friction, fext, 4)
+    return _prepared(model, env, base)._forward(q, qd, tau, t, friction, fext, 4)
 
 
 def static_environment(env):
@@ -326,9 +333,7 @@ def gravity_torque(model: Model, q, env=None, base=None, t=0.0) -> np.ndarray:
     """Torques that hold the arm still against gravity and, in a fluid, buoyancy: G(q) (n,)
     or (N, n). The base motion's pose at ``t`` sets the direction of gravity (and, with a free
     surface, how deep the arm is)."""
-    from hydroarm.dynamics.handle import prepared
-
-    return prepared(model, env, base).gravity(q, t)
+    return _prepared(model, env, base).gravity(q, t)
 
 
 def coriolis_matrix(model: Model, q, qd, env=None, base=None, t=0.0) -> np.ndarray:

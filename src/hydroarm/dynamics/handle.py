@@ -327,6 +327,9 @@ def _seal(kernel_, *args) -> None:
 CACHE_LEN = 16
 
 
+_VALUE_TYPES = (np.ndarray, list, tuple)
+
+
 def _key_of(x):
     """What identifies an ``env`` or ``base`` argument in the handle cache: None and preset
     names as they are, a pose (an array or nested lists) by its values, any other object (an
@@ -334,7 +337,7 @@ def _key_of(x):
     stays its own; _UNKEYED if it cannot be a key."""
     if x is None or type(x) is str:
         return x
-    if isinstance(x, np.ndarray | list | tuple):
+    if isinstance(x, _VALUE_TYPES):
         try:
             a = np.asarray(x, dtype=float)
         except (TypeError, ValueError):
