@@ -314,7 +314,7 @@ def test_the_fast_path_kernels_compile_one_overload_only():
     dyn = Dynamics(SEED, SEA)
     q = np.array([0.3, -0.7, 0.5])
     dyn.inverse(q, q, q), dyn.forward(q, q, q), dyn.mass_matrix(q)  # each sealed at first use
-    for kernel in (handle.inverse_one, handle.forward_one, handle.mass_one):
+    for kernel in (handle.inverse_one, handle.forward_one):
         assert kernel in handle._SEALED
         assert len(kernel.overloads) == 1
     out = np.empty(3)

@@ -6,13 +6,14 @@ Pinocchio's ``(model, data)``) and then answers per call: ``inverse(q, qd, qdd)`
 each for one state (n,) or a batch (N, n) with the module functions' numbers, bit for bit.
 
 One state of plain float arrays (C-contiguous, writable, float64, shape (n,)) takes the fast
-path: one compiled call (``inverse_one``, ``forward_one``, ``mass_one``) that checks the inputs'
+path: one compiled call (``inverse_one``, ``forward_one``) that checks the inputs' lengths and
 finiteness, computes, and reports in a status word whether the result is finite and whether a
-drag correlation was used above its Reynolds range. Anything else — a batch, a list, another
-dtype, external wrenches, a time-varying current or base motion (the base row is then built
-for ``t``), a non-finite entry, a non-finite result, a Reynolds warning — takes the general path
+drag correlation was used above its Reynolds range (``mass_matrix``: cheap NumPy checks, then
+the batch CRBA on a batch of one). Anything else — a batch, a list, another dtype, external
+wrenches, a non-finite entry, a non-finite result, a Reynolds warning — takes the general path
 (``dynamics/api.py``'s validation and batch kernels), which names a bad argument in an
-InputError and issues the warnings exactly as the module functions do.
+InputError and issues the warnings exactly as the module functions do. With a current
+schedule or a moving base the base row is built for each ``t`` (``api.base_array``).
 
 The module functions (``hydroarm.inverse_dynamics``, …) use a handle per (model, env, base),
 kept on the model (``prepared``). A handle allocates its scratch per call inside the compiled
@@ -40,7 +41,7 @@ from hydroarm.dynamics.api import (
     fluid_arrays,
     static_environment,
 )
-from hydroarm.dynamics.crba import crba, crba_batch, crba_core
+from hydroarm.dynamics.crba import crba, crba_batch
 from hydroarm.dynamics.packed import pack_model, unpack
 from hydroarm.dynamics.packing import B_T, BASE_LEN, COL_I
 from hydroarm.dynamics.rnea import rnea_batch, rnea_core, rnea_views, rnea_workspace_size
@@ -51,6 +52,9 @@ from hydroarm.model.model import Model
 #: status bits of the fast-path kernels (BAD_INPUT: a wrong length or a non-finite entry,
 #: nothing computed)
 BAD_INPUT, NONFINITE_RESULT, ABOVE_REYNOLDS_RANGE = 1, 2, 4
+_F8 = np.dtype(np.float64)
+#: numpy's flags an array needs for the kernels' one overload: C-contiguous, aligned, writeable
+_PLAIN_FLAGS = np.empty(1).flags.num & 0x501
 #: the cache key part of an argument that cannot be a key (such handles are not kept)
 _UNKEYED = object()
 
@@ -131,21 +135,6 @@ def forward_one(MB, limits, q, qd, tau, base, t, friction, qdd):
     # fext (V here) is never read: use_fext is False
     aba_core(rows, q, qd, tau, b, ws[2], False, friction, h, qdd, ws)
     return prepared_status(qdd, remax, limits)
-
-
-@jit
-def mass_one(rows, q, M):
-    """M (n, n) for one configuration (CRBA on ``rows``); returns the status bits."""
-    n = rows.shape[0]
-    if not (q.shape[0] == n and M.shape[0] == n and M.shape[1] == n and all_finite(q)):
-        return BAD_INPUT
-    crba_core(
-        rows, q, M, np.empty((n, 6, 6)), np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((3, 6, 6))
-    )
-    for i in range(n):
-        if not all_finite(M[i]):
-            return NONFINITE_RESULT
-    return 0
 
 
 class Dynamics:
@@ -260,16 +249,19 @@ class Dynamics:
     def mass_matrix(self, q, t=0.0) -> np.ndarray:
         """Joint-space mass matrix M(q) (n, n) or (N, n, n), added mass included
         (mass_matrix)."""
-        if not self._field:
-            M = np.empty((self.n, self.n))
-            if mass_one not in _SEALED:
-                _seal(mass_one, self.rows, np.zeros(self.n), M)
-            try:
-                status = mass_one(self.rows, q, M)
-            except TypeError:  # not a plain float array (n,): the general path converts it
-                status = BAD_INPUT
-            if status == 0:
-                return M
+        if (
+            not self._field
+            and type(q) is np.ndarray
+            and q.dtype is _F8
+            and q.shape == (self.n,)
+            and q.flags.num & _PLAIN_FLAGS == _PLAIN_FLAGS
+            and math.isfinite(q @ q)
+        ):
+            # the batch kernel on a batch of one (already compiled for the module functions)
+            M = np.empty((1, self.n, self.n))
+            crba_batch(self.rows, q[None], M)
+            if math.isfinite(M.sum()):
+                return M[0]
         (Q,), single = as_states(self.model, [("q", q)])
         N, n = Q.shape
         M = np.empty((N, n, n))
