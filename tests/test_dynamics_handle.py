@@ -332,3 +332,22 @@ def test_the_fast_path_kernels_compile_one_overload_only():
         handle.inverse_one(dyn._MB, dyn._limits, q[:2].copy(), q, q, dyn._row, 0.0, True, out)
         == handle.BAD_INPUT
     )
+
+
+def test_one_handle_serves_several_threads():
+    """The compiled calls release the GIL and allocate their scratch per call: threads sharing
+    a handle get each state's own numbers."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    dyn = Dynamics(SEED, ENVS["current"])
+    Q, QD, QDD = _states(SEED.dof, 64, 6)
+    want = dyn.inverse(Q, QD, QDD)
+
+    def run(k):
+        return [dyn.inverse(Q[j], QD[j], QDD[j]) for j in range(k % 2, 64, 2) for _ in range(5)]
+
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(run, range(4)))
+    for k, got in enumerate(results):
+        rows = [want[j] for j in range(k % 2, 64, 2) for _ in range(5)]
+        np.testing.assert_array_equal(np.array(got), np.array(rows))
