@@ -276,6 +276,11 @@ def test_reynolds_warnings_point_at_the_callers_line():
         line = inspect.currentframe().f_lineno + 1
         hydroarm.forward_dynamics(SEED, q, fast, q, env=SEA)
     assert _where(rec) == {(__file__, line)}
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        line = inspect.currentframe().f_lineno + 1
+        hydroarm.inverse_dynamics_details(SEED, q, fast, q, env=SEA)
+    assert _where(rec) == {(__file__, line)}  # stacklevel 3 (4 named the caller's caller)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         dyn.inverse(q, np.full(3, 0.5), q)  # within the range: none

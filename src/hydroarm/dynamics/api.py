@@ -89,10 +89,11 @@ def _segment_names(model: Model) -> tuple[str, ...]:
     return tuple(names)
 
 
-def _warn_reynolds(model: Model, hyd, stacklevel: int = 4) -> None:
+def _warn_reynolds(model: Model, hyd, stacklevel: int) -> None:
     """One ReynoldsRangeWarning per segment whose correlation was used above its range, naming
-    the link and the segment and giving the largest Re met (``stacklevel`` as for
-    drag_coefficient.warn_reynolds, counted from here)."""
+    the link and the segment and giving the largest Re met. ``stacklevel`` as for
+    drag_coefficient.warn_reynolds, counted from here: 3 when the public function calls this
+    directly, so that the warning names the user's line."""
     REMAX = hyd[6]
     limits = model.derived("hydro.re_limits", _reynolds_limits)
     over = np.flatnonzero(limits < REMAX)
@@ -424,7 +425,7 @@ def inverse_dynamics_details(
     V = np.empty((N, n, 6))
     A = np.empty((N, n, 6))
     rnea_details_batch(rows, Q, QD, QDD, B, F, use, bool(friction), hyd, tau, W, Rs, ps, V, A)
-    _warn_reynolds(model, hyd)
+    _warn_reynolds(model, hyd, 3)
     # world poses of the vehicle at each sample, then of the link frames
     if bm.moving:
         pose = np.array([bm.state(float(tk)).pose for tk in ts])
