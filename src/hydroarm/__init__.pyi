@@ -12,6 +12,7 @@ from .dynamics import gravity_torque as gravity_torque
 from .dynamics import inverse_dynamics as inverse_dynamics
 from .dynamics import inverse_dynamics_details as inverse_dynamics_details
 from .dynamics import mass_matrix as mass_matrix
+from .dynamics.handle import Dynamics as Dynamics
 from .errors import DivergenceError as DivergenceError
 from .errors import HydroarmError as HydroarmError
 from .errors import InputError as InputError
