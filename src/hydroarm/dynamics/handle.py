@@ -45,8 +45,8 @@ from hydroarm.dynamics.crba import crba, crba_batch
 from hydroarm.dynamics.packed import pack_model, unpack
 from hydroarm.dynamics.packing import B_T, BASE_LEN, COL_I
 from hydroarm.dynamics.rnea import rnea_batch, rnea_core, rnea_views, rnea_workspace_size
-from hydroarm.dynamics.spatial_nb import jit, kernel
 from hydroarm.hydro.packing import field_mode
+from hydroarm.jit import jit, kernel
 from hydroarm.model.model import Model
 
 #: status bits of the fast-path kernels (BAD_INPUT: a wrong length or a non-finite entry,
