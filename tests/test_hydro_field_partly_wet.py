@@ -16,7 +16,7 @@ import hydroarm
 from hydroarm import Environment
 from hydroarm.hydro import hydro_breakdown
 from hydroarm.kinematics.fk import chain_frames
-from hydroarm.model.build import build_model
+from test_hydro_field import rod
 
 SEED = hydroarm.load_model("seed")
 SEA = Environment.seawater()
@@ -30,30 +30,11 @@ OFFSET = np.array([0.04, 0.01, 0.03])
 
 
 def override_rod() -> hydroarm.Model:
-    """One revolute joint about y at the origin, a cylinder along the link's x axis (q = π/2
-    points it straight down), buoyancy overridden: V_FACTOR × the cylinder's volume at the
-    cylinder's centroid + OFFSET (link frame)."""
+    """test_hydro_field's rod (default C_d) with its buoyancy overridden: V_FACTOR × the
+    cylinder's volume at the cylinder's centroid + OFFSET (link frame)."""
     V = V_FACTOR * math.pi * D**2 / 4 * L
     c = np.array([L / 2, 0.0, 0.0]) + OFFSET
-    izz = L**2 / 12
-    link = {
-        "name": "rod",
-        "mass": 1.0,
-        "com": [L / 2, 0.0, 0.0],
-        "inertia": {"ixx": 1e-5, "iyy": izz, "izz": izz},
-        "joint": {
-            "name": "j",
-            "type": "revolute",
-            "origin": {"xyz": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]},
-            "axis": [0.0, 1.0, 0.0],
-        },
-        "hydro": {
-            "segments": [{"start": [0.0, 0.0, 0.0], "end": [L, 0.0, 0.0], "diameter": D}],
-            "buoyancy_volume": V,
-            "buoyancy_center": c.tolist(),
-        },
-    }
-    return build_model({"name": "override_rod", "links": [link]}, "test:override_rod")
+    return rod(L, D, cd=None, buoyancy_volume=V, buoyancy_center=c.tolist())
 
 
 ROD = override_rod()
