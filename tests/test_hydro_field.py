@@ -15,6 +15,7 @@ import hydroarm
 from hydroarm import ConstantAcceleration, Environment
 from hydroarm.hydro import hydro_breakdown
 from hydroarm.model.build import build_model
+from test_hydro_dynamics import rod_dict
 
 SEED = hydroarm.load_model("seed")
 SEA = Environment.seawater()
@@ -22,27 +23,15 @@ WAVE = {"height": 0.3, "period": 4.0, "direction_deg": 30.0, "phase": 0.2}
 
 
 def rod(L=0.6, D=0.05, mass=1.0, cd=1.2, **hydro):
-    """One revolute joint about y at the origin; a cylinder along the link's x axis (q = π/2
-    points it straight down), with a constant C_d ``cd`` (None: the default correlation) and
-    the link's further ``hydro`` keys (e.g. a buoyancy override)."""
-    izz = mass * L**2 / 12
-    segment = {"start": [0.0, 0.0, 0.0], "end": [L, 0.0, 0.0], "diameter": D}
-    if cd is not None:
-        segment["drag"] = {"model": "constant", "cd": cd}
-    link = {
-        "name": "rod",
-        "mass": mass,
-        "com": [L / 2, 0.0, 0.0],
-        "inertia": {"ixx": 1e-5, "iyy": izz, "izz": izz},
-        "joint": {
-            "name": "j",
-            "type": "revolute",
-            "origin": {"xyz": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]},
-            "axis": [0.0, 1.0, 0.0],
-        },
-        "hydro": {"segments": [segment], **hydro},
-    }
-    return build_model({"name": "rod", "links": [link]}, "test:rod")
+    """test_hydro_dynamics' rod turning about y (q = π/2 points it straight down), with a
+    constant C_d ``cd`` (None: the default correlation) and the link's further ``hydro`` keys
+    (e.g. a buoyancy override)."""
+    spec = rod_dict(L=L, D=D, mass=mass, axis=(0.0, 1.0, 0.0), drag={"model": "constant", "cd": cd})
+    link_hydro = spec["links"][0]["hydro"]
+    if cd is None:
+        del link_hydro["segments"][0]["drag"]
+    link_hydro.update(hydro)
+    return build_model(spec, "test:rod")
 
 
 def _states(n, N=6, seed=0):
