@@ -183,58 +183,44 @@ class Dynamics:
         return self._inverse(q, qd, qdd, t, friction, fext, 4)
 
     def _inverse(self, q, qd, qdd, t, friction, fext, stacklevel: int) -> np.ndarray:
-        if fext is None and isinstance(t, float):
-            if inverse_one not in _SEALED:
-                z = np.zeros(self.n)
-                _seal(inverse_one, self._MB, self._limits, z, z, z, self._base_row(), 0.0, True, z)
-            tau = np.empty(self.n)
-            row = self._row if self.steady else base_array(self.base, t, 1, self.env)[0]
-            try:
-                status = inverse_one(
-                    self._MB, self._limits, q, qd, qdd, row, t, bool(friction), tau
-                )
-            except TypeError:  # not plain float arrays (n,): the general path converts them
-                status = BAD_INPUT
-            if status == 0:
-                return tau
-        (Q, QD, QDD), single = as_states(self.model, [("q", q), ("qd", qd), ("qdd", qdd)])
-        N = Q.shape[0]
-        B = base_array(self.base, t, N, self.env)
-        F, use = fext_array(self.model, fext, N, single)
-        tau = np.empty((N, self.n))
-        hyd = self._fresh_hyd()
-        rnea_batch(self.rows, Q, QD, QDD, B, F, use, bool(friction), hyd, tau)
-        _warn_reynolds(self.model, hyd, stacklevel)
-        return _finish(tau, single)
+        names = ("q", "qd", "qdd")
+        return self._solve(
+            inverse_one, rnea_batch, names, q, qd, qdd, t, friction, fext, stacklevel
+        )
 
     def forward(self, q, qd, tau, t=0.0, *, friction=True, fext=None) -> np.ndarray:
         """Joint accelerations q̈ (n,) or (N, n) under the torques τ (forward_dynamics)."""
         return self._forward(q, qd, tau, t, friction, fext, 4)
 
     def _forward(self, q, qd, tau, t, friction, fext, stacklevel: int) -> np.ndarray:
+        names = ("q", "qd", "tau")
+        return self._solve(forward_one, aba_batch, names, q, qd, tau, t, friction, fext, stacklevel)
+
+    def _solve(self, one, batch, names, q, qd, x, t, friction, fext, stacklevel: int):
+        """inverse's and forward's shared body: the single-state kernel ``one`` when it takes
+        the call (plain float arrays (n,), a float t, no fext, a finite result in range), else
+        the general checks and the batch kernel ``batch``; ``x`` is q̈ or τ, named ``names``."""
         if fext is None and isinstance(t, float):
-            if forward_one not in _SEALED:
+            if one not in _SEALED:
                 z = np.zeros(self.n)
-                _seal(forward_one, self._MB, self._limits, z, z, z, self._base_row(), 0.0, True, z)
-            qdd = np.empty(self.n)
+                _seal(one, self._MB, self._limits, z, z, z, self._base_row(), 0.0, True, z)
+            out = np.empty(self.n)
             row = self._row if self.steady else base_array(self.base, t, 1, self.env)[0]
             try:
-                status = forward_one(
-                    self._MB, self._limits, q, qd, tau, row, t, bool(friction), qdd
-                )
+                status = one(self._MB, self._limits, q, qd, x, row, t, bool(friction), out)
             except TypeError:  # not plain float arrays (n,): the general path converts them
                 status = BAD_INPUT
             if status == 0:
-                return qdd
-        (Q, QD, TAU), single = as_states(self.model, [("q", q), ("qd", qd), ("tau", tau)])
+                return out
+        (Q, QD, X), single = as_states(self.model, list(zip(names, (q, qd, x), strict=True)))
         N = Q.shape[0]
         B = base_array(self.base, t, N, self.env)
         F, use = fext_array(self.model, fext, N, single)
-        qdd = np.empty((N, self.n))
+        out = np.empty((N, self.n))
         hyd = self._fresh_hyd()
-        aba_batch(self.rows, Q, QD, TAU, B, F, use, bool(friction), hyd, qdd)
-        _warn_reynolds(self.model, hyd, stacklevel)
-        return _finish(qdd, single)
+        batch(self.rows, Q, QD, X, B, F, use, bool(friction), hyd, out)
+        _warn_reynolds(self.model, hyd, stacklevel + 1)  # + this frame
+        return _finish(out, single)
 
     def _base_row(self) -> np.ndarray:
         """The base row (BASE_LEN,) at t = 0."""
