@@ -23,8 +23,8 @@ import numpy as np
 import hydroarm
 from common import interleaved, pinocchio_model, report, resolved
 from hydroarm.dynamics.aba import aba
-from hydroarm.dynamics.handle import forward_one, inverse_one
 from hydroarm.dynamics.rnea import rnea
+from hydroarm.plant.handle import forward_one, inverse_one
 
 
 def cases() -> dict:
@@ -55,7 +55,7 @@ def main() -> None:
         dyn = hydroarm.Dynamics(arm, env, base)
         t = 0.5
         rows, hyd = dyn.rows, dyn._fresh_hyd()
-        b = hydroarm.dynamics.api.base_array(dyn.base, t, 1, dyn.env)[0]
+        b = hydroarm.plant.api.base_array(dyn.base, t, 1, dyn.env)[0]
         fext = np.zeros((n, 6))
         tau, a = dyn.inverse(q, qd, qdd, t), np.empty(n)
         out = np.empty(n)

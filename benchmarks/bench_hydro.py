@@ -22,10 +22,10 @@ import numpy as np
 import hydroarm
 from common import interleaved, per_call, pinocchio_model, report, resolved
 from hydroarm.dynamics.aba import aba
-from hydroarm.dynamics.api import base_array
-from hydroarm.dynamics.packed import aba_packed, pack_model, packed_workspace
 from hydroarm.dynamics.rnea import rnea_batch
 from hydroarm.hydro.packing import hydro_arrays, hydro_rows
+from hydroarm.plant.api import base_array
+from hydroarm.plant.packed import aba_packed, pack_model, packed_workspace
 
 N_BATCH = 1000
 

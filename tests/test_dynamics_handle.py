@@ -13,15 +13,15 @@ import pytest
 import hydroarm
 from hydroarm import ConstantAcceleration, Dynamics, Environment, FixedBase
 from hydroarm.base_motion import as_base_motion
-from hydroarm.dynamics import handle
 from hydroarm.dynamics.aba import aba_batch
-from hydroarm.dynamics.api import _wet_added_mass, base_array, fluid_arrays
 from hydroarm.dynamics.crba import crba, crba_batch
 from hydroarm.dynamics.packing import COL_I
 from hydroarm.dynamics.rnea import rnea_batch
 from hydroarm.errors import InputError, NumericalError
 from hydroarm.hydro.drag_coefficient import ReynoldsRangeWarning
 from hydroarm.hydro.packing import field_mode
+from hydroarm.plant import handle
+from hydroarm.plant.api import _wet_added_mass, base_array, fluid_arrays
 from hydroarm.spatial import rot_axis, transform
 
 SEED = hydroarm.load_model("seed")
@@ -53,7 +53,7 @@ def _before(model, env, base, Q, QD, X, t, friction, kernel):
     """τ (kernel rnea_batch) or q̈ (aba_batch) for a batch, the way the module functions
     called the kernels before the handle: packed arrays, base rows and a fresh REMAX each
     call."""
-    env = hydroarm.dynamics.api.as_environment(env)
+    env = hydroarm.plant.api.as_environment(env)
     rows, hyd = fluid_arrays(model, env)
     B = base_array(as_base_motion(base), t, Q.shape[0], env)
     out = np.empty(Q.shape)
@@ -63,7 +63,7 @@ def _before(model, env, base, Q, QD, X, t, friction, kernel):
 
 
 def _mass_before(model, env, base, Q, t):
-    env = hydroarm.dynamics.api.as_environment(env)
+    env = hydroarm.plant.api.as_environment(env)
     rows, hyd = fluid_arrays(model, env)
     N, n = Q.shape
     M = np.empty((N, n, n))
@@ -125,7 +125,7 @@ def test_gravity_and_coriolis_as_the_module_functions(env):
     for q, qd in zip(Q, QD, strict=True):
         G = dyn.gravity(q)
         z = np.zeros(SEED.dof)
-        still = hydroarm.dynamics.api.static_environment(env)
+        still = hydroarm.plant.api.static_environment(env)
         ref = _before(SEED, still, TILTED, q[None], z[None], z[None], 0.0, False, rnea_batch)[0]
         np.testing.assert_array_equal(G, ref)
         np.testing.assert_array_equal(hydroarm.gravity_torque(SEED, q, env, TILTED), ref)

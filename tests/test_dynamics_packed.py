@@ -7,16 +7,16 @@ import pytest
 
 import hydroarm
 from hydroarm.base_motion import ConstantAcceleration
-from hydroarm.dynamics.api import base_array
-from hydroarm.dynamics.packed import (
+from hydroarm.errors import InputError
+from hydroarm.hydro.packing import hydro_arrays
+from hydroarm.plant.api import base_array
+from hydroarm.plant.packed import (
     aba_packed,
     pack_model,
     packed_workspace,
     rnea_packed,
     unpack,
 )
-from hydroarm.errors import InputError
-from hydroarm.hydro.packing import hydro_arrays
 
 ENVS = {
     "vacuum": None,

@@ -17,7 +17,7 @@ from click.testing import CliRunner
 import hydroarm
 from hydroarm.cli import cli
 from hydroarm.errors import ReynoldsRangeWarning
-from hydroarm.hydro.breakdown import EFFECT_LABELS, breakdown_and_power
+from hydroarm.plant.breakdown import EFFECT_LABELS, breakdown_and_power
 from hydroarm.sim.simulate import simulate
 from test_hydro_dynamics import RHO, SEA, SEED, rod
 

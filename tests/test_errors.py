@@ -434,7 +434,7 @@ def test_private_name_checker_fails_where_it_should():
     sim = "hydroarm.sim.simulate"
     for source in (
         "from hydroarm.kinematics.fk import _x\n",
-        "def f():\n    from hydroarm.dynamics.api import _y\n",
+        "def f():\n    from hydroarm.plant.api import _y\n",
         "from hydroarm.kinematics import fk\nfk._x\n",
         "import hydroarm.kinematics.fk as fk\nfk._x\n",
         "from ..kinematics.fk import _x\n",
@@ -589,7 +589,7 @@ def test_an_adaptive_run_whose_dynamics_fail_ends_as_a_divergence(monkeypatch):
     dynamics API."""
     import numpy as np
 
-    import hydroarm.dynamics.api as api
+    import hydroarm.plant.api as api
     from hydroarm.sim.simulate import simulate
 
     real = api.forward_dynamics

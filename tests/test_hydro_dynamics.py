@@ -14,11 +14,11 @@ from hypothesis import strategies as st
 
 import hydroarm
 from hydroarm import ConstantVelocity, Environment
-from hydroarm.hydro import hydro_breakdown
 from hydroarm.hydro.added_mass import added_mass_matrices
 from hydroarm.hydro.packing import DEFAULT_POINTS
 from hydroarm.model.build import build_model
 from hydroarm.model.random import random_model_dict
+from hydroarm.plant.breakdown import hydro_breakdown
 
 SEED = hydroarm.load_model("seed")
 SEA = Environment.seawater()

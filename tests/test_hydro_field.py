@@ -13,8 +13,8 @@ import pytest
 
 import hydroarm
 from hydroarm import ConstantAcceleration, Environment
-from hydroarm.hydro import hydro_breakdown
 from hydroarm.model.build import build_model
+from hydroarm.plant.breakdown import hydro_breakdown
 from test_hydro_dynamics import rod_dict
 
 SEED = hydroarm.load_model("seed")

@@ -14,8 +14,8 @@ import pytest
 
 import hydroarm
 from hydroarm import Environment
-from hydroarm.hydro import hydro_breakdown
 from hydroarm.kinematics.fk import chain_frames
+from hydroarm.plant.breakdown import hydro_breakdown
 from test_hydro_field import rod
 
 SEED = hydroarm.load_model("seed")

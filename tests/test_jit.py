@@ -70,7 +70,7 @@ def test_every_compiled_function_has_the_options_of_hydroarm_jit():
     assert sum(k == ["kernel"] for k in kinds.values()) >= 30  # most of them are kernels
     assert kinds["_cd_speed", "hydroarm.hydro.drag_coefficient"] == ["kernel"]
     assert kinds["_grip_steps", "hydroarm.sensors.gripper"] == ["jit"]  # it allocates
-    assert kinds["aba_packed", "hydroarm.dynamics.packed"] == ["jit"]
+    assert kinds["aba_packed", "hydroarm.plant.packed"] == ["jit"]
 
 
 def _inner(a, out):

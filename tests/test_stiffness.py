@@ -14,8 +14,8 @@ from click.testing import CliRunner
 
 import hydroarm
 from hydroarm.cli import cli
-from hydroarm.dynamics.api import mass_matrix
 from hydroarm.errors import ScenarioError
+from hydroarm.plant.api import mass_matrix
 from hydroarm.sim.builtin import builtin_names
 from hydroarm.sim.simulate import SimulationError, simulate
 from hydroarm.sim.stiffness import (

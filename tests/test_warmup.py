@@ -14,7 +14,7 @@ import json
 import os
 from hydroarm.dynamics.aba import aba_batch
 from hydroarm.dynamics.crba import crba_batch
-from hydroarm.dynamics.packed import aba_packed, rnea_packed
+from hydroarm.plant.packed import aba_packed, rnea_packed
 from hydroarm.dynamics.rnea import rnea_batch, rnea_details_batch
 from hydroarm.hydro.field_nb import wet_added_mass_all
 from hydroarm.sensors import gripper

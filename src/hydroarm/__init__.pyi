@@ -6,13 +6,6 @@ from .base_motion import BaseMotion as BaseMotion
 from .base_motion import ConstantAcceleration as ConstantAcceleration
 from .base_motion import ConstantVelocity as ConstantVelocity
 from .base_motion import FixedBase as FixedBase
-from .dynamics import coriolis_matrix as coriolis_matrix
-from .dynamics import forward_dynamics as forward_dynamics
-from .dynamics import gravity_torque as gravity_torque
-from .dynamics import inverse_dynamics as inverse_dynamics
-from .dynamics import inverse_dynamics_details as inverse_dynamics_details
-from .dynamics import mass_matrix as mass_matrix
-from .dynamics.handle import Dynamics as Dynamics
 from .errors import DivergenceError as DivergenceError
 from .errors import HydroarmError as HydroarmError
 from .errors import InputError as InputError
@@ -20,8 +13,6 @@ from .errors import ModelError as ModelError
 from .errors import NumericalError as NumericalError
 from .errors import ScenarioError as ScenarioError
 from .hydro import Environment as Environment
-from .hydro import HydroBreakdown as HydroBreakdown
-from .hydro import hydro_breakdown as hydro_breakdown
 from .kinematics import com_positions as com_positions
 from .kinematics import fk as fk
 from .kinematics import jacobian as jacobian
@@ -31,6 +22,15 @@ from .kinematics.ik import UnreachableError as UnreachableError
 from .kinematics.ik import ik as ik
 from .model import Model as Model
 from .model import load_model as load_model
+from .plant import HydroBreakdown as HydroBreakdown
+from .plant import coriolis_matrix as coriolis_matrix
+from .plant import forward_dynamics as forward_dynamics
+from .plant import gravity_torque as gravity_torque
+from .plant import hydro_breakdown as hydro_breakdown
+from .plant import inverse_dynamics as inverse_dynamics
+from .plant import inverse_dynamics_details as inverse_dynamics_details
+from .plant import mass_matrix as mass_matrix
+from .plant.handle import Dynamics as Dynamics
 
 __version__: str
 

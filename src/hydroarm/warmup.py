@@ -38,12 +38,12 @@ def _dynamics(env) -> None:
 
 
 def _packed(arm, env) -> None:
-    """The one-buffer entry points aba_packed / rnea_packed (hydroarm.dynamics.packed)."""
+    """The one-buffer entry points aba_packed / rnea_packed (hydroarm.plant.packed)."""
     import numpy as np
 
     from hydroarm.base_motion import FixedBase
-    from hydroarm.dynamics.api import base_array
-    from hydroarm.dynamics.packed import aba_packed, pack_model, packed_workspace, rnea_packed
+    from hydroarm.plant.api import base_array
+    from hydroarm.plant.packed import aba_packed, pack_model, packed_workspace, rnea_packed
 
     MB = pack_model(arm, env)
     WS = packed_workspace(MB)

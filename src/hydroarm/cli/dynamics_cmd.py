@@ -152,7 +152,7 @@ def dynamics_command(
     for line in _matrix_lines(M):
         click.echo(line)
     if parts is not None:
-        from hydroarm.hydro.breakdown import EFFECT_LABELS
+        from hydroarm.plant.breakdown import EFFECT_LABELS
 
         click.echo("tau by effect:")
         for name, value in parts.as_dict().items():

@@ -1,24 +1,3 @@
-"""Dynamics: compiled RNEA, CRBA and ABA, the paper's Lagrange formulation, symbolic
-derivation, Coriolis matrix and energy."""
-
-from hydroarm.dynamics.api import (
-    InverseDynamicsDetails,
-    coriolis_matrix,
-    forward_dynamics,
-    gravity_torque,
-    inverse_dynamics,
-    inverse_dynamics_details,
-    joint_friction,
-    mass_matrix,
-)
-
-__all__ = [
-    "InverseDynamicsDetails",
-    "coriolis_matrix",
-    "forward_dynamics",
-    "gravity_torque",
-    "inverse_dynamics",
-    "inverse_dynamics_details",
-    "joint_friction",
-    "mass_matrix",
-]
+"""Dynamics: the compiled algorithms (RNEA, CRBA, ABA) on a model and a workspace, the paper's
+Lagrange formulation, symbolic derivation, Coriolis matrix and energy. They know nothing of
+the fluid: the public functions that put the arm in water are in hydroarm.plant."""

@@ -205,9 +205,9 @@ def run_prescribed(sc: Scenario, progress: Callable[[float], None] | None = None
 
 
 def _run_prescribed(sc: Scenario, progress: Callable[[float], None] | None) -> Result:
-    from hydroarm.dynamics.api import inverse_dynamics_details
-    from hydroarm.hydro.breakdown import EFFECTS, hydro_breakdown
     from hydroarm.hydro.environment import Environment, environment_fields
+    from hydroarm.plant.api import inverse_dynamics_details
+    from hydroarm.plant.breakdown import EFFECTS, hydro_breakdown
 
     t0 = time.perf_counter()
     model, env, base = sc.model, sc.environment, sc.base

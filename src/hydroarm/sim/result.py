@@ -34,8 +34,8 @@ import numpy as np
 
 from hydroarm.errors import InputError
 from hydroarm.fileio import write_atomic, write_atomic_with
-from hydroarm.hydro.breakdown import EFFECTS
 from hydroarm.pickling import PickleByFields
+from hydroarm.plant.breakdown import EFFECTS
 from hydroarm.sim.events import SIMULATION_EVENT_KINDS, Event
 
 JOINT_TYPES = ("revolute", "prismatic")
@@ -256,7 +256,7 @@ class Result(PickleByFields):
       rad/s² for revolute joints; m, m/s, m/s² for prismatic ones); ``q_ref``, ``qd_ref``,
       ``qdd_ref`` (T, n): the reference trajectory, same units;
     - ``tau`` (T, n): the applied joint torque / force (N·m / N);
-    - ``tau_effects``: effect name (hydroarm.hydro.breakdown.EFFECTS) → (T, n), may be empty;
+    - ``tau_effects``: effect name (hydroarm.plant.breakdown.EFFECTS) → (T, n), may be empty;
     - ``com_position``, ``com_velocity``, ``com_acceleration`` (T, n, 3): each link's centre of
       mass in the world frame (m, m/s, m/s²);
     - ``joint_wrench`` (T, n, 6): [n; f] (N·m, N) link i-1 exerts on link i through joint i,

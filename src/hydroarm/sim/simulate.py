@@ -80,7 +80,7 @@ def _check_controller_model(sc) -> None:
 
 def prepare(sc) -> _Prepared:
     """The packed plant, controller and parameters of scenario ``sc``."""
-    from hydroarm.dynamics.api import fluid_arrays
+    from hydroarm.plant.api import fluid_arrays
 
     _check_controller_model(sc)
     model = sc.model
@@ -137,7 +137,7 @@ def _base_rows(sc, env, k0: int, k1: int) -> np.ndarray:
     """Base arrays per half step of steps k0 … k1 (one row when nothing varies in time: a
     fixed base in a steady flow without waves)."""
     from hydroarm.base_motion import FixedBase
-    from hydroarm.dynamics.api import base_array
+    from hydroarm.plant.api import base_array
 
     steady = env is None or not env.density or (env.current_schedule is None and not env.has_waves)
     if isinstance(sc.base, FixedBase) and steady:
@@ -166,7 +166,7 @@ def fluid_feedforward(sc, t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.
     env = c.environment
     if "fluid" not in c.feedforward or env is None or not env.density:
         return np.zeros_like(q)
-    from hydroarm.hydro.breakdown import hydro_breakdown
+    from hydroarm.plant.breakdown import hydro_breakdown
 
     parts = hydro_breakdown(c.model, q, qd, qdd, env, base=sc.base, t=t, friction=False)
     return sum(getattr(parts, name) for name in FLUID_FEEDFORWARD)
@@ -256,7 +256,7 @@ def _controller_torque(
     """The controller's (saturated) torque at one control instant (adaptive path; the same law
     as the compiled loop). ``ref`` (4, n) as _reference's rows; ``integral`` (n,) the PID
     law's ∫ e dt, advanced here by one control period (with the controller's anti-windup)."""
-    from hydroarm.dynamics.api import gravity_torque, inverse_dynamics
+    from hydroarm.plant.api import gravity_torque, inverse_dynamics
 
     c = sc.controller
     P = sc.model.packed
@@ -302,7 +302,7 @@ def run_adaptive(sc, progress: Callable[[float], None] | None = None):
     run_fixed_step."""
     from scipy.integrate import solve_ivp
 
-    from hydroarm.dynamics.api import forward_dynamics
+    from hydroarm.plant.api import forward_dynamics
     from hydroarm.sim.loop_nb import stop_torque
 
     _check_controller_model(sc)
@@ -386,8 +386,8 @@ def _energy(sc, t, q, qd, tau_held, tau_stop, effects, power) -> dict[str, np.nd
     Σ τ_k·(q_{k+1} − q_k), when every sample is a control instant, trapezoidal otherwise; the
     stop torque's, the losses and the flow's work are trapezoidal."""
     from hydroarm.base_motion import FixedBase
-    from hydroarm.dynamics.api import mass_matrix
     from hydroarm.kinematics.fk import chain_frames
+    from hydroarm.plant.api import mass_matrix
 
     if not isinstance(sc.base, FixedBase) or len(t) < 2:
         return {}
@@ -450,9 +450,9 @@ def build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int = 0, me
 
 
 def _build_result(sc, t, X, TAU, STOP, EVENTS, timings: dict, status: int, message: str):
-    from hydroarm.dynamics.api import forward_dynamics, inverse_dynamics_details
-    from hydroarm.hydro.breakdown import breakdown_and_power
     from hydroarm.hydro.environment import Environment, environment_fields
+    from hydroarm.plant.api import forward_dynamics, inverse_dynamics_details
+    from hydroarm.plant.breakdown import breakdown_and_power
     from hydroarm.sim.events import Event
     from hydroarm.sim.loop_nb import EV_LIMIT, EV_STEP_ERROR
     from hydroarm.sim.result import UNITS, Result, limit_events

@@ -135,7 +135,7 @@ class _Linearisation:
 
 def _drag_slope(sc, Q, QD, t) -> np.ndarray:
     """(N, n) ∂τ_drag,i/∂q̇_i by central differences (≥ 0); zeros without a fluid."""
-    from hydroarm.hydro.breakdown import hydro_breakdown
+    from hydroarm.plant.breakdown import hydro_breakdown
 
     env = sc.environment
     N, n = Q.shape
@@ -154,7 +154,7 @@ def _drag_slope(sc, Q, QD, t) -> np.ndarray:
 
 
 def _linearise(sc) -> _Linearisation:
-    from hydroarm.dynamics.api import mass_matrix
+    from hydroarm.plant.api import mass_matrix
 
     model = sc.model
     P = model.packed

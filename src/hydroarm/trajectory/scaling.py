@@ -149,7 +149,7 @@ def required_torque(
     ``friction``) in ``env`` on ``base`` along ``traj`` stretched in time by ``s``, at the
     times t = s·u of the path samples u (every break point and ``samples`` evenly spaced):
     q(u), q̇(u)/s, q̈(u)/s², the environment and the base at t."""
-    from hydroarm.dynamics.api import inverse_dynamics
+    from hydroarm.plant.api import inverse_dynamics
 
     u = _path_samples(_check_traj(traj), samples)
     q, qd, qdd = traj.sample(u)
@@ -208,7 +208,7 @@ def effort_scale_factor(
 
 def _unreachable(traj, model, env, base, samples, friction, limit) -> str:
     """Why no stretch up to MAX_EFFORT_STRETCH brings ``traj`` within the effort limits."""
-    from hydroarm.dynamics.api import inverse_dynamics
+    from hydroarm.plant.api import inverse_dynamics
 
     u = _path_samples(traj, samples)
     q = traj.sample(u).q

@@ -333,7 +333,7 @@ def significant_effects(r: Result, share: float = NEGLIGIBLE) -> list[str]:
 def _legend_label(effect: str) -> str:
     """An effect's label (EFFECT_LABELS) for a legend at the right: a comma's clause on its
     own line."""
-    from hydroarm.hydro.breakdown import EFFECT_LABELS
+    from hydroarm.plant.breakdown import EFFECT_LABELS
 
     return EFFECT_LABELS[effect].replace(", ", ",\n")
 
@@ -342,7 +342,7 @@ def torque_by_effect_figure(r: Result, blank: BlankMaker | None = None):
     """τ by physical effect, one line per non-negligible effect, applied τ in black."""
     from matplotlib.lines import Line2D
 
-    from hydroarm.hydro.breakdown import EFFECTS
+    from hydroarm.plant.breakdown import EFFECTS
 
     keep = significant_effects(r)
     left_out = [k for k in r.tau_effects if k not in keep]

@@ -240,7 +240,7 @@ def _prepared(model: Model, env, base):
     """handle.prepared (the Dynamics handle kept per model), imported on first use: the handle
     module builds on this one."""
     if not _PREPARED:
-        from hydroarm.dynamics.handle import prepared
+        from hydroarm.plant.handle import prepared
 
         _PREPARED.append(prepared)
     return _PREPARED[0](model, env, base)

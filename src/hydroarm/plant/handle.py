@@ -28,8 +28,14 @@ import numpy as np
 
 from hydroarm.base_motion import as_base_motion
 from hydroarm.dynamics.aba import aba_batch, aba_core, aba_views, aba_workspace_size
-from hydroarm.dynamics.api import _fext as fext_array
-from hydroarm.dynamics.api import (
+from hydroarm.dynamics.crba import crba, crba_batch
+from hydroarm.dynamics.packing import B_T, BASE_LEN, COL_I
+from hydroarm.dynamics.rnea import rnea_batch, rnea_core, rnea_views, rnea_workspace_size
+from hydroarm.hydro.packing import field_mode
+from hydroarm.jit import jit, kernel
+from hydroarm.model.model import Model
+from hydroarm.plant.api import _fext as fext_array
+from hydroarm.plant.api import (
     _finish,
     _reynolds_limits,
     _warn_reynolds,
@@ -41,13 +47,7 @@ from hydroarm.dynamics.api import (
     fluid_arrays,
     static_environment,
 )
-from hydroarm.dynamics.crba import crba, crba_batch
-from hydroarm.dynamics.packed import pack_model, unpack
-from hydroarm.dynamics.packing import B_T, BASE_LEN, COL_I
-from hydroarm.dynamics.rnea import rnea_batch, rnea_core, rnea_views, rnea_workspace_size
-from hydroarm.hydro.packing import field_mode
-from hydroarm.jit import jit, kernel
-from hydroarm.model.model import Model
+from hydroarm.plant.packed import pack_model, unpack
 
 #: status bits of the fast-path kernels (BAD_INPUT: a wrong length or a non-finite entry,
 #: nothing computed)

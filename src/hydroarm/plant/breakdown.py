@@ -348,7 +348,11 @@ def breakdown_and_power(
     """``hydro_breakdown`` with the same arguments, and the fluid's power split into the drag's
     dissipation in the relative flow and the flow's power on the arm (FluidPower)."""
     from hydroarm.base_motion import as_base_motion
-    from hydroarm.dynamics.api import (
+    from hydroarm.dynamics.packing import kernel_rows
+    from hydroarm.dynamics.rnea import rnea_batch, rnea_details_batch
+    from hydroarm.hydro.packing import hydro_arrays
+    from hydroarm.kinematics.fk import chain_frames
+    from hydroarm.plant.api import (
         as_environment,
         as_states,
         base_array,
@@ -358,10 +362,6 @@ def breakdown_and_power(
         joint_friction,
         sample_times,
     )
-    from hydroarm.dynamics.packing import kernel_rows
-    from hydroarm.dynamics.rnea import rnea_batch, rnea_details_batch
-    from hydroarm.hydro.packing import hydro_arrays
-    from hydroarm.kinematics.fk import chain_frames
 
     (Q, QD, QDD), single = as_states(model, [("q", q), ("qd", qd), ("qdd", qdd)])
     N, n = Q.shape
