@@ -20,7 +20,8 @@ import hydroarm
 from common import per_call, pinocchio_model, report, resolved
 from hydroarm.dynamics.aba import aba, aba_batch, aba_rigid
 from hydroarm.dynamics.crba import crba
-from hydroarm.dynamics.packing import BASE_LEN, kernel_rows
+from hydroarm.base_row import BASE_LEN
+from hydroarm.dynamics.packing import kernel_rows
 from hydroarm.dynamics.rnea import rnea, rnea_batch, rnea_rigid
 from hydroarm.hydro.packing import hydro_arrays
 from hydroarm.model.random import random_model

@@ -150,7 +150,7 @@ def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
     """(N, BASE_LEN) per sample: [v0 (6) | a0 (6) | gravity (3) | current (3) | current's
     world-frame rate (3)], the vectors in vehicle coordinates, then the vehicle's world pose
     R (9) | p (3) and the time (see dynamics/rnea.py)."""
-    from hydroarm.dynamics.packing import B_PV, B_RV, B_T, BASE_LEN
+    from hydroarm.base_row import B_PV, B_RV, B_T, BASE_LEN
 
     gravity = gravity_of(env)
     current = env is not None and env.density > 0 and env.has_current

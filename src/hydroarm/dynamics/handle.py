@@ -43,7 +43,8 @@ from hydroarm.dynamics.api import (
 )
 from hydroarm.dynamics.crba import crba, crba_batch
 from hydroarm.dynamics.packed import pack_model, unpack
-from hydroarm.dynamics.packing import B_T, BASE_LEN, COL_I
+from hydroarm.base_row import B_T, BASE_LEN
+from hydroarm.dynamics.packing import COL_I
 from hydroarm.dynamics.rnea import rnea_batch, rnea_core, rnea_views, rnea_workspace_size
 from hydroarm.hydro.packing import field_mode
 from hydroarm.jit import jit, kernel

@@ -17,29 +17,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydroarm.model.model import PRISMATIC, Model
+from hydroarm.dynamics.arrays import motion_subspace
+from hydroarm.model.model import Model
 
 COL_RA, COL_PA, COL_RB, COL_PB, COL_S, COL_I = 0, 9, 12, 21, 24, 30
 COL_VISC, COL_COUL, COL_EPS, COL_ARM, COL_MASS, COL_COM, COL_TYPE = 66, 67, 68, 69, 70, 71, 74
 NCOL = 75
-
-#: base array layout: v0 (6) | a0 (6) | gravity (3) | current (3) | current's rate (3), all
-#: in mounting-frame (vehicle) coordinates (the current's rate is its world-frame derivative)
-#: | the vehicle's pose in the world: R (9, row-major) | p (3) | the time t (s)
-BASE_LEN = 34
-B_RV, B_PV, B_T = 21, 30, 33
-
-
-def motion_subspace(joint_type: int, B: np.ndarray) -> np.ndarray:
-    """S (6,) of a joint in its link's coordinates: the joint moves about/along z of the
-    frame that B maps into the link frame; for a revolute joint the axis passes through that
-    frame's origin c = -R_Bᵀ p_B, so S = [a; c × a] with a = R_Bᵀ e_z."""
-    R, p = B[:3, :3], B[:3, 3]
-    a = R.T @ np.array([0.0, 0.0, 1.0])
-    if joint_type == PRISMATIC:
-        return np.concatenate([np.zeros(3), a])
-    c = -R.T @ p
-    return np.concatenate([a, np.cross(c, a)])
 
 
 def pack_rows(model: Model, I_spatial: np.ndarray | None = None) -> np.ndarray:

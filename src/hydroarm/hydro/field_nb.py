@@ -33,12 +33,8 @@ import math
 
 import numpy as np
 
-from hydroarm.dynamics.packing import B_T
-from hydroarm.dynamics.spatial_nb import (
-    field_mode_start,
-    joint_transform,
-    world_pose_step,
-)
+from hydroarm.base_row import B_PV, B_RV, B_T
+from hydroarm.dynamics.packing import COL_PA, COL_PB, COL_RA, COL_RB, COL_TYPE
 from hydroarm.hydro.flow_nb import flow_at
 from hydroarm.hydro.packing import (
     E_BUOY,
@@ -63,6 +59,7 @@ from hydroarm.hydro.packing import (
 from hydroarm.hydro.surface import wet_interval
 from hydroarm.hydro.wrench_nb import _crf_add, strip_drag
 from hydroarm.jit import jit, kernel
+from hydroarm.spatial_nb import world_pose_step
 
 _G2 = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
 
@@ -146,6 +143,24 @@ def link_wet_added_mass(i, Rw, pw, t, hyd, dM):
             )  # fmt: skip
 
 
+@kernel
+def _row_joint_transform(row, q, R, p):
+    """(R, p) of ^{i-1}T_i(q) for one row of the old packed model (dynamics/packing.py).
+    Transitional: it goes with this module when the fluid stage replaces it."""
+    c, s, dz = (1.0, 0.0, q) if row[COL_TYPE] != 0.0 else (np.cos(q), np.sin(q), 0.0)
+    for r in range(3):
+        a0 = row[COL_RA + 3 * r]
+        a1 = row[COL_RA + 3 * r + 1]
+        m0 = a0 * c + a1 * s
+        m1 = -a0 * s + a1 * c
+        m2 = row[COL_RA + 3 * r + 2]
+        for k in range(3):
+            R[r, k] = m0 * row[COL_RB + k] + m1 * row[COL_RB + 3 + k] + m2 * row[COL_RB + 6 + k]
+        p[r] = (
+            row[COL_PA + r] + m0 * row[COL_PB] + m1 * row[COL_PB + 1] + m2 * (row[COL_PB + 2] + dz)
+        )
+
+
 @jit
 def wet_added_mass_all(rows, hyd, q, base, DM, Rs, ps):
     """DM (n, 6, 6): every link's wetted added mass at configuration q (base array ``base``);
@@ -153,9 +168,12 @@ def wet_added_mass_all(rows, hyd, q, base, DM, Rs, ps):
     n = rows.shape[0]
     Rw = np.empty((3, 3))
     pw = np.empty(3)
-    field_mode_start(base, Rw, pw)
+    for r in range(3):
+        pw[r] = base[B_PV + r]
+        for c in range(3):
+            Rw[r, c] = base[B_RV + 3 * r + c]
     for i in range(n):
-        joint_transform(rows[i], q[i], Rs[i], ps[i])
+        _row_joint_transform(rows[i], q[i], Rs[i], ps[i])
         world_pose_step(Rw, pw, Rs[i], ps[i])
         link_wet_added_mass(i, Rw, pw, base[B_T], hyd, DM[i])
 

@@ -1,7 +1,9 @@
-"""Compiled spatial-algebra helpers for the dynamics kernels (Numba, allocation-free).
+"""Compiled spatial algebra (Numba, allocation-free), shared by the dynamics and the fluid.
 
-Vectors are angular-first [ω; v]. A link transform is kept as (R, p), ^{i-1}T_i: R maps child
-to parent axes, p is the child origin in parent coordinates. ``out`` arguments are written in
+Vectors are angular-first [ω; v]. A link transform is kept as (R, p), ^{λ(i)}T_i: R maps child
+to parent axes, p is the child origin in parent coordinates. Imports only NumPy and
+hydroarm.jit (the joint transform, which reads the arm's joint model, is in
+dynamics/kinematics_nb.py). ``out`` arguments are written in
 place; no helper allocates.
 """
 
@@ -10,30 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.lib.stride_tricks import as_strided
 
-from hydroarm.dynamics.packing import B_PV, B_RV, COL_PA, COL_PB, COL_RA, COL_RB, COL_TYPE  # noqa: E402
 from hydroarm.jit import jit, kernel
-
-
-@kernel
-def joint_transform(row, q, R, p):
-    """(R, p) of ^{i-1}T_i(q) = (R_A, p_A) · J(q) · (R_B, p_B) for one packed joint row."""
-    prismatic = row[COL_TYPE] != 0.0
-    if prismatic:
-        c, s, dz = 1.0, 0.0, q
-    else:
-        c, s, dz = np.cos(q), np.sin(q), 0.0
-    # M = R_A · Rz(q), one row at a time; then R = M · R_B, p = p_A + M · (p_B + dz e_z)
-    for r in range(3):
-        a0 = row[COL_RA + 3 * r]
-        a1 = row[COL_RA + 3 * r + 1]
-        m0 = a0 * c + a1 * s
-        m1 = -a0 * s + a1 * c
-        m2 = row[COL_RA + 3 * r + 2]
-        for k in range(3):
-            R[r, k] = m0 * row[COL_RB + k] + m1 * row[COL_RB + 3 + k] + m2 * row[COL_RB + 6 + k]
-        p[r] = (
-            row[COL_PA + r] + m0 * row[COL_PB] + m1 * row[COL_PB + 1] + m2 * (row[COL_PB + 2] + dz)
-        )
 
 
 @kernel
@@ -89,16 +68,6 @@ def crf_mul_add(v, f, out):
     out[3] += w1 * f2 - w2 * f1
     out[4] += w2 * f0 - w0 * f2
     out[5] += w0 * f1 - w1 * f0
-
-
-@kernel
-def mat6_vec_add(Irow, off, v, out):
-    """out += I v with I (6×6) stored row-major in Irow[off:off+36]."""
-    for r in range(6):
-        s = 0.0
-        for k in range(6):
-            s += Irow[off + 6 * r + k] * v[k]
-        out[r] += s
 
 
 @kernel
@@ -160,15 +129,6 @@ def world_pose_step(Rw, pw, R, p):
         pw[r] += a0 * p[0] + a1 * p[1] + a2 * p[2]
         for c in range(3):
             Rw[r, c] = a0 * R[0, c] + a1 * R[1, c] + a2 * R[2, c]
-
-
-@kernel
-def field_mode_start(base, Rw, pw):
-    """The vehicle's world pose from the base array into (Rw, pw)."""
-    for r in range(3):
-        pw[r] = base[B_PV + r]
-        for c in range(3):
-            Rw[r, c] = base[B_RV + 3 * r + c]
 
 
 @jit

@@ -1,0 +1,268 @@
+"""The arm for the compiled kernels: a model tuple and a workspace tuple of named float64 views
+(Pinocchio's Model/Data split). This module is the only place with offsets into their buffers.
+
+:class:`ArmModel` — what does not change during a run, n links, link i's frame, SI units:
+
+| field | shape | meaning |
+|---|---|---|
+| parent | (n,) | λ(i), float-coded int; −1 = the mounting frame (a chain: i − 1) |
+| jtype | (n,) | 0 revolute, 1 prismatic (float-coded) |
+| RA, pA | (n,3,3), (n,3) | ^{λ(i)}T_i(q) = (RA, pA) · J(q) · (RB, pB), J a rotation about z (rad) or a |
+| RB, pB | (n,3,3), (n,3) | translation along z (m); p in m; model.base folded into every root's A |
+| S | (n,6) | motion subspace, link coords, [ω; v] (1, m per rad; or 0 and 1 per m) |
+| I | (n,6,6) | spatial inertia about the link origin, link axes, [ω; v] (kg, kg·m, kg·m²); the |
+|   |   | rigid body's, plus a constant added mass when packed with ``I_extra`` |
+| mass, com | (n,), (n,3) | the rigid body's own mass (kg) and CoM (m, link coords): weight acts on these |
+| armature | (n,) | reflected motor inertia (kg·m² or kg) |
+| viscous, coulomb, epsilon | (n,) | joint friction b q̇ + F_c tanh(q̇/ε): b (N·m·s/rad), F_c (N·m), ε (rad/s) |
+
+:class:`ArmData` — the workspace, one per thread; every field its own buffer; link coordinates,
+about the link origin, [ω; v]:
+
+| field | shape | written by | meaning |
+|---|---|---|---|
+| R, p | (n,3,3), (n,3) | kinematics_pass, crba_core | ^{λ(i)}T_i(q): R child → parent axes, p child origin in parent coords (m) |
+| v | (n,6) | kinematics_pass | link twist (rad/s, m/s) |
+| a | (n,6) | kinematics_pass (accel) / aba_passes | link spatial acceleration (rad/s², m/s²) |
+| c | (n,6) | kinematics_pass | v_i ×m S_i q̇_i, the velocity-product acceleration |
+| g | (n,3) | kinematics_pass | gravity (m/s²) |
+| f | (n,6) | rnea_forces | wrench λ(i) exerts on i through joint i (N·m, N) |
+| fext | (n,6) | caller + fluid stage | external wrench ON link i (the user's + the fluid's) (N·m, N) |
+| Iadd | (n,6,6) | fluid stage | inertia added to I (the wetted added mass) |
+| IC | (n,6,6) | crba_core | composite inertia of the subtree at i |
+| IA, pA | (n,6,6), (n,6) | aba_passes | articulated inertia and bias force |
+| U, D, u | (n,6), (n,), (n,) | aba_passes | U = IA S, D = Sᵀ U + armature, u = τ − Sᵀ pA − friction |
+| x6, y6 | (6,) | the kernels | scratch vectors |
+| X66, Y66, Z66 | (6,6) | the kernels | scratch matrices |
+
+The model buffer AB is ``[n | parent | jtype | RA | pA | RB | pB | S | I | mass | com | armature |
+viscous | coulomb | epsilon]``, each block C-ordered; :func:`pack_arm` builds it (read-only),
+:func:`arm_model` views it. The workspace buffer WS (:func:`arm_data_size` floats) is carved by
+:func:`arm_data` in the ArmData field order.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from hydroarm.errors import InputError
+from hydroarm.jit import jit, kernel
+from hydroarm.model.model import PRISMATIC, Model
+from hydroarm.spatial_nb import view2, view3
+
+#: AB[A_N] = n, the number of links
+A_N = 0
+#: floats per link in AB (after the header)
+A_PER_LINK = 1 + 1 + 9 + 3 + 9 + 3 + 6 + 36 + 1 + 3 + 1 + 1 + 1 + 1
+#: floats per link, and shared, in WS
+D_PER_LINK = 9 + 3 + 6 + 6 + 6 + 3 + 6 + 6 + 36 + 36 + 36 + 6 + 6 + 1 + 1
+D_SHARED = 6 + 6 + 36 + 36 + 36
+
+
+class ArmModel(NamedTuple):
+    """The arm's constant arrays (module docstring: fields, frames, shapes, units)."""
+
+    parent: np.ndarray
+    jtype: np.ndarray
+    RA: np.ndarray
+    pA: np.ndarray
+    RB: np.ndarray
+    pB: np.ndarray
+    S: np.ndarray
+    I: np.ndarray  # noqa: E741 (the spatial inertia's usual name)
+    mass: np.ndarray
+    com: np.ndarray
+    armature: np.ndarray
+    viscous: np.ndarray
+    coulomb: np.ndarray
+    epsilon: np.ndarray
+
+
+class ArmData(NamedTuple):
+    """The kernels' workspace (module docstring: fields, who writes them, frames, shapes)."""
+
+    R: np.ndarray
+    p: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    c: np.ndarray
+    g: np.ndarray
+    f: np.ndarray
+    fext: np.ndarray
+    Iadd: np.ndarray
+    IC: np.ndarray
+    IA: np.ndarray
+    pA: np.ndarray
+    U: np.ndarray
+    D: np.ndarray
+    u: np.ndarray
+    x6: np.ndarray
+    y6: np.ndarray
+    X66: np.ndarray
+    Y66: np.ndarray
+    Z66: np.ndarray
+
+
+@kernel
+def arm_model_size(n):
+    """Length of the model buffer AB of an n-link arm (float64 elements)."""
+    return 1 + A_PER_LINK * n
+
+
+@jit
+def arm_model(AB):
+    """The ArmModel of views into the flat model buffer AB (see pack_arm)."""
+    n = int(AB[A_N])
+    o = 1
+    parent = AB[o : o + n]
+    o += n
+    jtype = AB[o : o + n]
+    o += n
+    RA = view3(AB, o, n, 3, 3)
+    o += 9 * n
+    pA = view2(AB, o, n, 3)
+    o += 3 * n
+    RB = view3(AB, o, n, 3, 3)
+    o += 9 * n
+    pB = view2(AB, o, n, 3)
+    o += 3 * n
+    S = view2(AB, o, n, 6)
+    o += 6 * n
+    I = view3(AB, o, n, 6, 6)  # noqa: E741
+    o += 36 * n
+    mass = AB[o : o + n]
+    o += n
+    com = view2(AB, o, n, 3)
+    o += 3 * n
+    armature = AB[o : o + n]
+    o += n
+    viscous = AB[o : o + n]
+    o += n
+    coulomb = AB[o : o + n]
+    o += n
+    epsilon = AB[o : o + n]
+    return ArmModel(
+        parent, jtype, RA, pA, RB, pB, S, I, mass, com, armature, viscous, coulomb, epsilon
+    )
+
+
+@kernel
+def arm_data_size(n):
+    """Length of the workspace buffer WS of an n-link arm (float64 elements)."""
+    return D_PER_LINK * n + D_SHARED
+
+
+@jit
+def arm_data(WS, n):
+    """The ArmData of views into the flat workspace WS (at least arm_data_size(n) floats)."""
+    o = 0
+    R = view3(WS, o, n, 3, 3)
+    o += 9 * n
+    p = view2(WS, o, n, 3)
+    o += 3 * n
+    v = view2(WS, o, n, 6)
+    o += 6 * n
+    a = view2(WS, o, n, 6)
+    o += 6 * n
+    c = view2(WS, o, n, 6)
+    o += 6 * n
+    g = view2(WS, o, n, 3)
+    o += 3 * n
+    f = view2(WS, o, n, 6)
+    o += 6 * n
+    fext = view2(WS, o, n, 6)
+    o += 6 * n
+    Iadd = view3(WS, o, n, 6, 6)
+    o += 36 * n
+    IC = view3(WS, o, n, 6, 6)
+    o += 36 * n
+    IA = view3(WS, o, n, 6, 6)
+    o += 36 * n
+    pA = view2(WS, o, n, 6)
+    o += 6 * n
+    U = view2(WS, o, n, 6)
+    o += 6 * n
+    D = WS[o : o + n]
+    o += n
+    u = WS[o : o + n]
+    o += n
+    x6 = WS[o : o + 6]
+    o += 6
+    y6 = WS[o : o + 6]
+    o += 6
+    X66 = view2(WS, o, 6, 6)
+    o += 36
+    Y66 = view2(WS, o, 6, 6)
+    o += 36
+    Z66 = view2(WS, o, 6, 6)
+    return ArmData(R, p, v, a, c, g, f, fext, Iadd, IC, IA, pA, U, D, u, x6, y6, X66, Y66, Z66)
+
+
+def motion_subspace(joint_type: int, B: np.ndarray) -> np.ndarray:
+    """S (6,) of a joint in its link's coordinates: the joint moves about/along z of the
+    frame that B maps into the link frame; for a revolute joint the axis passes through that
+    frame's origin c = -R_Bᵀ p_B, so S = [a; c × a] with a = R_Bᵀ e_z."""
+    R, p = B[:3, :3], B[:3, 3]
+    a = R.T @ np.array([0.0, 0.0, 1.0])
+    if joint_type == PRISMATIC:
+        return np.concatenate([np.zeros(3), a])
+    c = -R.T @ p
+    return np.concatenate([a, np.cross(c, a)])
+
+
+def _pack_arm(model: Model, I_extra: np.ndarray | None) -> np.ndarray:
+    P = model.packed
+    n = P.n
+    AB = np.zeros(arm_model_size(n))
+    AB[A_N] = n
+    m = arm_model(AB)
+    for i in range(n):
+        root = i == 0  # a chain: joint i hangs from link i - 1, the first from the mounting frame
+        m.parent[i] = -1.0 if root else float(i - 1)
+        A = P.T_base @ P.A[i] if root else P.A[i]
+        B = P.B[i]
+        m.jtype[i] = float(P.joint_type[i])
+        m.RA[i] = A[:3, :3]
+        m.pA[i] = A[:3, 3]
+        m.RB[i] = B[:3, :3]
+        m.pB[i] = B[:3, 3]
+        m.S[i] = motion_subspace(int(P.joint_type[i]), B)
+    m.I[:] = P.I_spatial if I_extra is None else P.I_spatial + I_extra
+    m.mass[:] = P.mass
+    m.com[:] = P.com
+    m.armature[:] = P.armature
+    m.viscous[:] = P.viscous
+    m.coulomb[:] = P.coulomb
+    m.epsilon[:] = P.epsilon
+    AB.setflags(write=False)
+    return AB
+
+
+def pack_arm(model: Model, I_extra: np.ndarray | None = None) -> np.ndarray:
+    """The flat read-only model buffer AB of ``model`` (module docstring); ``I_extra``
+    (n, 6, 6) is added to every link's rigid spatial inertia (a constant added mass). Without
+    it the buffer is built once per model and kept (``model.derived``)."""
+    if I_extra is None:
+        return model.derived("dynamics.arm", lambda mdl: _pack_arm(mdl, None))
+    I_extra = np.asarray(I_extra, dtype=float)
+    if I_extra.shape != (model.dof, 6, 6):
+        raise InputError(
+            f"pack_arm: I_extra has shape {I_extra.shape} for model {model.name!r}; it needs "
+            f"({model.dof}, 6, 6), one 6x6 inertia per link"
+        )
+    return _pack_arm(model, I_extra)
+
+
+__all__ = [
+    "A_N",
+    "ArmData",
+    "ArmModel",
+    "arm_data",
+    "arm_data_size",
+    "arm_model",
+    "arm_model_size",
+    "motion_subspace",
+    "pack_arm",
+]
