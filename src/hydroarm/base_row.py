@@ -3,16 +3,15 @@ and of the environment at one instant, one flat float64 array of :data:`BASE_LEN
 
 Each constant is the START of its block; nothing else in hydroarm holds an offset into it.
 
-| block | start | length | meaning |
-|---|---|---|---|
-| v0 | :data:`B_V0` | 6 | the mounting frame's twist [ω; v] (rad/s, m/s), mounting-frame coordinates |
-| a0 | :data:`B_A0` | 6 | its spatial acceleration [ω̇; v̇] (rad/s², m/s²), mounting-frame coordinates |
-| gravity | :data:`B_G` | 3 | g (m/s²), mounting-frame axes |
-| current | :data:`B_U` | 3 | the uniform current's velocity (m/s), mounting-frame axes |
-| current's rate | :data:`B_UD` | 3 | the current's world-frame time derivative (m/s²), mounting-frame axes |
-| vehicle rotation | :data:`B_RV` | 9 | R world ← mounting frame, row-major |
-| vehicle origin | :data:`B_PV` | 3 | the mounting frame's origin in the world (m) |
-| time | :data:`B_T` | 1 | t (s) |
+    block             start   length  meaning (mounting-frame axes unless said)
+    v0                B_V0    6       the mounting frame's twist [ω; v] (rad/s, m/s)
+    a0                B_A0    6       its spatial acceleration [ω̇; v̇] (rad/s², m/s²)
+    gravity           B_G     3       g (m/s²)
+    current           B_U     3       the uniform current's velocity (m/s)
+    current's rate    B_UD    3       the current's world-frame time derivative (m/s²)
+    vehicle rotation  B_RV    9       R world ← mounting frame, row-major
+    vehicle origin    B_PV    3       the mounting frame's origin in the world (m)
+    time              B_T     1       t (s)
 """
 
 from __future__ import annotations

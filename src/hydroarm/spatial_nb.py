@@ -9,7 +9,6 @@ place; no helper allocates.
 
 from __future__ import annotations
 
-import numpy as np
 from numpy.lib.stride_tricks import as_strided
 
 from hydroarm.jit import jit, kernel

@@ -1,39 +1,48 @@
 """The arm for the compiled kernels: a model tuple and a workspace tuple of named float64 views
 (Pinocchio's Model/Data split). This module is the only place with offsets into their buffers.
 
-:class:`ArmModel` — what does not change during a run, n links, link i's frame, SI units:
+:class:`ArmModel` — what does not change during a run; n links, link i's frame, SI units:
 
-| field | shape | meaning |
-|---|---|---|
-| parent | (n,) | λ(i), float-coded int; −1 = the mounting frame (a chain: i − 1) |
-| jtype | (n,) | 0 revolute, 1 prismatic (float-coded) |
-| RA, pA | (n,3,3), (n,3) | ^{λ(i)}T_i(q) = (RA, pA) · J(q) · (RB, pB), J a rotation about z (rad) or a |
-| RB, pB | (n,3,3), (n,3) | translation along z (m); p in m; model.base folded into every root's A |
-| S | (n,6) | motion subspace, link coords, [ω; v] (1, m per rad; or 0 and 1 per m) |
-| I | (n,6,6) | spatial inertia about the link origin, link axes, [ω; v] (kg, kg·m, kg·m²); the |
-|   |   | rigid body's, plus a constant added mass when packed with ``I_extra`` |
-| mass, com | (n,), (n,3) | the rigid body's own mass (kg) and CoM (m, link coords): weight acts on these |
-| armature | (n,) | reflected motor inertia (kg·m² or kg) |
-| viscous, coulomb, epsilon | (n,) | joint friction b q̇ + F_c tanh(q̇/ε): b (N·m·s/rad), F_c (N·m), ε (rad/s) |
+    field       shape            meaning
+    parent      (n,)             λ(i), float-coded int; −1 = the mounting frame (a chain: i − 1)
+    jtype       (n,)             0 revolute, 1 prismatic (float-coded)
+    RA, pA      (n,3,3), (n,3)   ^{λ(i)}T_i(q) = (RA, pA) · J(q) · (RB, pB), J a rotation about
+    RB, pB      (n,3,3), (n,3)   z (rad) or a translation along z (m); p in m; model.base is
+                                 folded into every root's A (the kernels work in the mounting
+                                 frame)
+    S           (n,6)            motion subspace, link coords, [ω; v]
+    I           (n,6,6)          spatial inertia about the link origin, link axes, [ω; v]
+                                 (kg, kg·m, kg·m²): the rigid body's, plus a constant added mass
+                                 when packed with ``I_extra``
+    mass, com   (n,), (n,3)      the rigid body's own mass (kg) and CoM (m, link coords): the
+                                 weight acts on these only
+    armature    (n,)             reflected motor inertia (kg·m², or kg for a prismatic joint)
+    viscous,    (n,)             joint friction b q̇ + F_c tanh(q̇/ε): b (N·m·s/rad), F_c (N·m),
+    coulomb,                     ε (rad/s) (N·s/m, N, m/s for a prismatic joint)
+    epsilon
 
-:class:`ArmData` — the workspace, one per thread; every field its own buffer; link coordinates,
-about the link origin, [ω; v]:
+:class:`ArmData` — the workspace, one per thread; every field its own buffer; link
+coordinates, about the link origin, [ω; v]; "pass" is kinematics_nb.kinematics_pass:
 
-| field | shape | written by | meaning |
-|---|---|---|---|
-| R, p | (n,3,3), (n,3) | kinematics_pass, crba_core | ^{λ(i)}T_i(q): R child → parent axes, p child origin in parent coords (m) |
-| v | (n,6) | kinematics_pass | link twist (rad/s, m/s) |
-| a | (n,6) | kinematics_pass (accel) / aba_passes | link spatial acceleration (rad/s², m/s²) |
-| c | (n,6) | kinematics_pass | v_i ×m S_i q̇_i, the velocity-product acceleration |
-| g | (n,3) | kinematics_pass | gravity (m/s²) |
-| f | (n,6) | rnea_forces | wrench λ(i) exerts on i through joint i (N·m, N) |
-| fext | (n,6) | caller + fluid stage | external wrench ON link i (the user's + the fluid's) (N·m, N) |
-| Iadd | (n,6,6) | fluid stage | inertia added to I (the wetted added mass) |
-| IC | (n,6,6) | crba_core | composite inertia of the subtree at i |
-| IA, pA | (n,6,6), (n,6) | aba_passes | articulated inertia and bias force |
-| U, D, u | (n,6), (n,), (n,) | aba_passes | U = IA S, D = Sᵀ U + armature, u = τ − Sᵀ pA − friction |
-| x6, y6 | (6,) | the kernels | scratch vectors |
-| X66, Y66, Z66 | (6,6) | the kernels | scratch matrices |
+    field       shape            written by       meaning
+    R, p        (n,3,3), (n,3)   pass, crba_core  ^{λ(i)}T_i(q): R child → parent axes, p the
+                                                  child origin in parent coords (m)
+    v           (n,6)            pass             link twist (rad/s, m/s)
+    a           (n,6)            pass (accel),    link spatial acceleration (rad/s², m/s²)
+                                 aba_passes
+    c           (n,6)            pass             v_i ×m S_i q̇_i (velocity-product acceleration)
+    g           (n,3)            pass             gravity (m/s²)
+    f           (n,6)            rnea_forces      wrench λ(i) exerts on i through joint i (N·m, N)
+    fext        (n,6)            caller + fluid   external wrench ON link i, the user's + the
+                                 stage            fluid's (N·m, N)
+    Iadd        (n,6,6)          fluid stage      inertia added to I (the wetted added mass)
+    IC          (n,6,6)          crba_core        composite inertia of the subtree at i
+    IA, pA      (n,6,6), (n,6)   aba_passes       articulated inertia and bias force
+    U, D, u     (n,6), (n,),     aba_passes       U = IA S, D = Sᵀ U + armature,
+                (n,)                              u = τ − Sᵀ pA − friction
+    x6, y6      (6,)             the kernels      scratch vectors
+    X66, Y66,   (6,6)            the kernels      scratch matrices
+    Z66
 
 The model buffer AB is ``[n | parent | jtype | RA | pA | RB | pB | S | I | mass | com | armature |
 viscous | coulomb | epsilon]``, each block C-ordered; :func:`pack_arm` builds it (read-only),
@@ -67,9 +76,9 @@ class ArmModel(NamedTuple):
     parent: np.ndarray
     jtype: np.ndarray
     RA: np.ndarray
-    pA: np.ndarray
+    pA: np.ndarray  # noqa: N815 (RBDA's name)
     RB: np.ndarray
-    pB: np.ndarray
+    pB: np.ndarray  # noqa: N815
     S: np.ndarray
     I: np.ndarray  # noqa: E741 (the spatial inertia's usual name)
     mass: np.ndarray
@@ -94,7 +103,7 @@ class ArmData(NamedTuple):
     Iadd: np.ndarray
     IC: np.ndarray
     IA: np.ndarray
-    pA: np.ndarray
+    pA: np.ndarray  # noqa: N815 (RBDA's name)
     U: np.ndarray
     D: np.ndarray
     u: np.ndarray
