@@ -27,9 +27,10 @@ import math
 import numpy as np
 
 from hydroarm.base_motion import as_base_motion
+from hydroarm.base_row import B_T, BASE_LEN
 from hydroarm.dynamics.aba import aba_batch, aba_core, aba_views, aba_workspace_size
 from hydroarm.dynamics.crba import crba, crba_batch
-from hydroarm.dynamics.packing import B_T, BASE_LEN, COL_I
+from hydroarm.dynamics.packing import COL_I
 from hydroarm.dynamics.rnea import rnea_batch, rnea_core, rnea_views, rnea_workspace_size
 from hydroarm.hydro.packing import field_mode
 from hydroarm.jit import jit, kernel
