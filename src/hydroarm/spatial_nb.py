@@ -143,3 +143,10 @@ def view3(buf, o, a, b, c):
     """buf[o : o + a·b·c] as an (a, b, c) C-ordered view (see view2)."""
     k = buf.itemsize
     return as_strided(buf[o : o + a * b * c], shape=(a, b, c), strides=(b * c * k, c * k, k))
+
+
+@kernel
+def rotate_to_child(R, x, out):
+    """out = Rᵀ x for 3-vectors: a free vector from the parent's to the child's axes."""
+    for k in range(3):
+        out[k] = R[0, k] * x[0] + R[1, k] * x[1] + R[2, k] * x[2]

@@ -1,78 +1,96 @@
 """Composite-rigid-body algorithm for the joint-space mass matrix (RBDA §6.2), compiled.
 
-    IC_i = I_i;  IC_{i-1} += Xup_iᵀ IC_i Xup_i           (i = n … 2)
-    M_ii = S_iᵀ IC_i S_i + armature_i;  F = IC_i S_i;  M_ij = M_ji = S_jᵀ (Xᵀ…F)  (j < i)
+With λ(i) the parent of link i and X_i the motion transform λ(i) → i:
 
-Link inertias may be any symmetric 6×6 (added mass included).
+    IC_i = I_i [+ Iadd_i];  IC_λ(i) += X_iᵀ IC_i X_i                 (i = n-1 … 0)
+    M_ii = S_iᵀ IC_i S_i + armature_i;  F = IC_i S_i;
+    M_ij = M_ji = S_jᵀ F after F ← X_kᵀ F along the path k = i, λ(i), … up to j (j ancestor of i)
+
+and M_ij = 0 when neither link is the other's ancestor. Link inertias may be any symmetric 6×6;
+Iadd (the ArmData's, ``use_iadd``) is an inertia addition a force stage computed (the wetted
+added mass).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from hydroarm.dynamics.packing import COL_ARM, COL_I, COL_S
-from hydroarm.dynamics.spatial_nb import (
-    force_to_parent_add,
-    inertia_to_parent_add,
-    joint_transform,
-)
+from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_model
+from hydroarm.dynamics.kinematics_nb import joint_transform
 from hydroarm.jit import jit, kernel
+from hydroarm.spatial_nb import force_to_parent_add, inertia_to_parent_add
 
 
 @kernel
-def crba_core(rows, q, M, IC, Rs, ps, W):
-    """M (n, n) for one configuration; IC (n, 6, 6), Rs (n, 3, 3), ps (n, 3), W (3, 6, 6)
-    scratch."""
-    n = rows.shape[0]
+def crba_core(m, d, q, use_iadd, M):
+    """M (n, n) for configuration q; writes d.R, d.p (the joint transforms) and d.IC; reads
+    d.Iadd when ``use_iadd``. Allocation-free."""
+    n = m.parent.shape[0]
     for i in range(n):
-        joint_transform(rows[i], q[i], Rs[i], ps[i])
-        for r in range(6):
-            for k in range(6):
-                IC[i, r, k] = rows[i, COL_I + 6 * r + k]
-    for i in range(n - 1, 0, -1):
-        inertia_to_parent_add(Rs[i], ps[i], IC[i], IC[i - 1], W[0], W[1])
-    F = W[2, 0]
-    G = W[2, 1]
+        joint_transform(m, i, q[i], d.R[i], d.p[i])
+        I = m.I[i]  # noqa: E741
+        IC = d.IC[i]
+        if use_iadd:
+            Iadd = d.Iadd[i]
+            for r in range(6):
+                for k in range(6):
+                    IC[r, k] = I[r, k] + Iadd[r, k]
+        else:
+            for r in range(6):
+                for k in range(6):
+                    IC[r, k] = I[r, k]
+        for k in range(n):
+            M[i, k] = 0.0
+    for i in range(n - 1, -1, -1):
+        lam = int(m.parent[i])
+        if lam >= 0:
+            inertia_to_parent_add(d.R[i], d.p[i], d.IC[i], d.IC[lam], d.X66, d.Y66)
+    F = d.x6
+    G = d.y6
     for i in range(n):
-        row = rows[i]
+        S = m.S[i]
+        IC = d.IC[i]
         for r in range(6):
             s = 0.0
             for k in range(6):
-                s += IC[i, r, k] * row[COL_S + k]
+                s += IC[r, k] * S[k]
             F[r] = s
         mii = 0.0
         for k in range(6):
-            mii += row[COL_S + k] * F[k]
-        M[i, i] = mii + row[COL_ARM]
-        for j in range(i - 1, -1, -1):
+            mii += S[k] * F[k]
+        M[i, i] = mii + m.armature[i]
+        j = i
+        lam = int(m.parent[j])
+        while lam >= 0:
             for k in range(6):
                 G[k] = 0.0
-            force_to_parent_add(Rs[j + 1], ps[j + 1], F, G)
+            force_to_parent_add(d.R[j], d.p[j], F, G)
             for k in range(6):
                 F[k] = G[k]
+            j = lam
+            Sj = m.S[j]
             mij = 0.0
             for k in range(6):
-                mij += rows[j, COL_S + k] * F[k]
+                mij += Sj[k] * F[k]
             M[i, j] = mij
             M[j, i] = mij
+            lam = int(m.parent[j])
 
 
 @jit
-def crba(rows, q, M):
-    """M (n, n) for one configuration (the kernel entry point)."""
-    n = rows.shape[0]
-    crba_core(
-        rows, q, M, np.empty((n, 6, 6)), np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((3, 6, 6))
-    )
+def crba(AB, q, M):
+    """M (n, n) for one configuration without fluid (AB: dynamics/arrays.py pack_arm; an
+    AB packed with a constant added mass gives that mass matrix)."""
+    m = arm_model(AB)
+    n = m.parent.shape[0]
+    crba_core(m, arm_data(np.empty(arm_data_size(n)), n), q, False, M)
 
 
 @jit
-def crba_batch(rows, Q, MM):
+def crba_batch(AB, Q, MM):
     """M (N, n, n) for a batch of configurations (N, n)."""
-    N, n = Q.shape
-    IC = np.empty((n, 6, 6))
-    Rs = np.empty((n, 3, 3))
-    ps = np.empty((n, 3))
-    W = np.empty((3, 6, 6))
-    for k in range(N):
-        crba_core(rows, Q[k], MM[k], IC, Rs, ps, W)
+    m = arm_model(AB)
+    n = m.parent.shape[0]
+    d = arm_data(np.empty(arm_data_size(n)), n)
+    for k in range(Q.shape[0]):
+        crba_core(m, d, Q[k], False, MM[k])
