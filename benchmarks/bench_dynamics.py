@@ -18,9 +18,9 @@ import numpy as np
 
 import hydroarm
 from common import per_call, pinocchio_model, report, resolved
+from hydroarm.base_row import BASE_LEN
 from hydroarm.dynamics.aba import aba, aba_batch, aba_rigid
 from hydroarm.dynamics.crba import crba
-from hydroarm.base_row import BASE_LEN
 from hydroarm.dynamics.packing import kernel_rows
 from hydroarm.dynamics.rnea import rnea, rnea_batch, rnea_rigid
 from hydroarm.hydro.packing import hydro_arrays

@@ -27,6 +27,7 @@ import math
 import numpy as np
 
 from hydroarm.base_motion import as_base_motion
+from hydroarm.base_row import B_T, BASE_LEN
 from hydroarm.dynamics.aba import aba_batch, aba_core, aba_views, aba_workspace_size
 from hydroarm.dynamics.api import _fext as fext_array
 from hydroarm.dynamics.api import (
@@ -43,7 +44,6 @@ from hydroarm.dynamics.api import (
 )
 from hydroarm.dynamics.crba import crba, crba_batch
 from hydroarm.dynamics.packed import pack_model, unpack
-from hydroarm.base_row import B_T, BASE_LEN
 from hydroarm.dynamics.packing import COL_I
 from hydroarm.dynamics.rnea import rnea_batch, rnea_core, rnea_views, rnea_workspace_size
 from hydroarm.hydro.packing import field_mode
