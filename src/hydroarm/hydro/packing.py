@@ -18,8 +18,9 @@
 - ``FLOW``: the packed flow field (``pack_flow`` below: a header, then the wave rows, the
   profile table and the schedule, in one array).
 
-The added mass is also added into the kernel rows' spatial inertias (``hydro_rows``) so that
-CRBA and ABA see M_RB + M_A; weight stays on the rigid mass alone.
+In uniform flow the constant added mass is also added into the arm's spatial inertias
+(plant/api.py ``arm_buffer``: ``pack_arm(model, I_extra=M_A)``) so that CRBA and ABA see
+M_RB + M_A; weight stays on the rigid mass alone.
 """
 
 from __future__ import annotations
@@ -29,7 +30,6 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from hydroarm.dynamics.packing import pack_rows
 from hydroarm.hydro.added_mass import (
     added_mass_matrices,
     froude_krylov_matrices,
@@ -298,22 +298,6 @@ def hydro_arrays(model: Model, env) -> tuple:
     return (LH, SH, QP, TRE, TCD, ENV, np.zeros(max(SH.shape[0], 1)), flow)
 
 
-def hydro_rows(model: Model, env) -> np.ndarray:
-    """Kernel rows with M_RB + M_A as the spatial inertias (the rigid rows in vacuum)."""
-    from hydroarm.dynamics.packing import kernel_rows
-
-    if env is None or not env.density or not env.added_mass or field_mode(env):
-        return kernel_rows(model)  # field mode adds the wetted added mass per state
-    key = "hydro.rows." + repr(env_key(env))
-
-    def build(mdl: Model) -> np.ndarray:
-        LH = hydro_arrays(mdl, env)[0]
-        MA = LH[:, L_MA : L_MA + 36].reshape(mdl.dof, 6, 6)
-        return pack_rows(mdl, I_spatial=mdl.packed.I_spatial + MA)
-
-    return model.derived(key, build)
-
-
 def _vacuum_constant() -> tuple:
     """The packed fluid of no fluid at all, for the rigid-body kernel entry points (frozen
     into the compiled code as constants; every switch off, so nothing is ever read)."""
@@ -328,5 +312,5 @@ def _vacuum_constant() -> tuple:
     )
 
 
-#: the constant parts of a vacuum ``hyd`` (all but REMAX), see dynamics/rnea.py rnea_rigid
+#: the constant parts of a vacuum ``hyd`` (all but REMAX), for a fluid of none
 VACUUM = _vacuum_constant()

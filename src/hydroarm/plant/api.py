@@ -49,11 +49,31 @@ def gravity_of(env) -> np.ndarray:
     return np.asarray(env.gravity, dtype=float)
 
 
+def arm_buffer(model: Model, env) -> np.ndarray:
+    """The arm buffer AB (dynamics/arrays.py pack_arm) the compiled plant takes for ``model``
+    in ``env``: the rigid inertias, plus the constant added mass M_A when the fluid's added mass
+    does not vary with the state (uniform flow); with a free surface, waves or a profile the
+    fluid stage adds the wetted added mass per state instead. Built once per (model, env)."""
+    from hydroarm.dynamics.arrays import pack_arm
+    from hydroarm.hydro.packing import L_MA, env_key, field_mode, hydro_arrays
+
+    if env is None or not env.density or not env.added_mass or field_mode(env):
+        return pack_arm(model)
+    key = "plant.arm." + repr(env_key(env))
+
+    def build(mdl: Model) -> np.ndarray:
+        LH = hydro_arrays(mdl, env)[0]
+        return pack_arm(mdl, I_extra=LH[:, L_MA : L_MA + 36].reshape(mdl.dof, 6, 6))
+
+    return model.derived(key, build)
+
+
 def fluid_arrays(model: Model, env) -> tuple[np.ndarray, tuple]:
-    """What the compiled kernels take for ``model`` in ``env``: (kernel rows (n, ROW_LEN), the
-    hyd tuple of hydro/packing.hydro_arrays). ``env`` is None or an Environment (see
-    as_environment); with a fluid it is checked against the model once (InputError)."""
-    from hydroarm.hydro.packing import env_key, hydro_arrays, hydro_rows
+    """What the compiled plant (plant/compiled.py) takes for ``model`` in ``env``: (the arm
+    buffer AB of arm_buffer, the hyd tuple of hydro/packing.hydro_arrays). ``env`` is None or
+    an Environment (see as_environment); with a fluid it is checked against the model once
+    (InputError)."""
+    from hydroarm.hydro.packing import env_key, hydro_arrays
 
     if env is not None and env.density:
 
@@ -62,7 +82,7 @@ def fluid_arrays(model: Model, env) -> tuple[np.ndarray, tuple]:
             return True
 
         model.derived("hydro.checked." + repr(env_key(env)), check)
-    return hydro_rows(model, env), hydro_arrays(model, env)
+    return arm_buffer(model, env), hydro_arrays(model, env)
 
 
 def _reynolds_limits(model: Model) -> np.ndarray:
@@ -147,29 +167,39 @@ def sample_times(t, N: int) -> np.ndarray:
 
 
 def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
-    """(N, BASE_LEN) per sample: [v0 (6) | a0 (6) | gravity (3) | current (3) | current's
-    world-frame rate (3)], the vectors in vehicle coordinates, then the vehicle's world pose
-    R (9) | p (3) and the time (see dynamics/rnea.py)."""
-    from hydroarm.base_row import B_PV, B_RV, B_T, BASE_LEN
+    """(N, BASE_LEN) base rows (hydroarm.base_row) per sample: the mounting frame's twist and
+    acceleration, gravity, the current and its world-frame rate (vehicle coordinates), the
+    vehicle's world pose and the time."""
+    from hydroarm.base_row import B_A0, B_G, B_PV, B_RV, B_T, B_U, B_UD, B_V0, BASE_LEN
 
+    V0, A0, G, U3, UD = (
+        slice(B_V0, B_V0 + 6),
+        slice(B_A0, B_A0 + 6),
+        slice(B_G, B_G + 3),
+        slice(B_U, B_U + 3),
+        slice(B_UD, B_UD + 3),
+    )
+    RV, PV = slice(B_RV, B_RV + 9), slice(B_PV, B_PV + 3)
     gravity = gravity_of(env)
     current = env is not None and env.density > 0 and env.has_current
     out = np.empty((N, BASE_LEN))
     if isinstance(base, FixedBase) and isinstance(t, float | int) and math.isfinite(t):
         Rt = base.pose[:3, :3].T
-        out[:, :12] = 0.0
-        out[:, 12:15] = Rt @ gravity
+        out[:, V0] = 0.0
+        out[:, A0] = 0.0
+        out[:, G] = Rt @ gravity
         if current:
             if env.current_schedule is None:
-                out[:, 15:18] = Rt @ env.current
-                out[:, 18:21] = 0.0
+                out[:, U3] = Rt @ env.current
+                out[:, UD] = 0.0
             else:
-                out[:, 15:18] = Rt @ env.current_velocity(t)
-                out[:, 18:21] = Rt @ env.current_acceleration(t)
+                out[:, U3] = Rt @ env.current_velocity(t)
+                out[:, UD] = Rt @ env.current_acceleration(t)
         else:
-            out[:, 15:21] = 0.0
-        out[:, B_RV : B_RV + 9] = base.pose[:3, :3].ravel()
-        out[:, B_PV : B_PV + 3] = base.pose[:3, 3]
+            out[:, U3] = 0.0
+            out[:, UD] = 0.0
+        out[:, RV] = base.pose[:3, :3].ravel()
+        out[:, PV] = base.pose[:3, 3]
         out[:, B_T] = float(t)
         return out
     ts = sample_times(t, N)
@@ -184,23 +214,24 @@ def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
     if not base.moving:
         pose = base.state(0.0).pose
         Rt = pose[:3, :3].T
-        out[:, :12] = 0.0
-        out[:, 12:15] = Rt @ gravity
-        out[:, 15:18] = U @ Rt.T
-        out[:, 18:21] = Ud @ Rt.T
-        out[:, B_RV : B_RV + 9] = pose[:3, :3].ravel()
-        out[:, B_PV : B_PV + 3] = pose[:3, 3]
+        out[:, V0] = 0.0
+        out[:, A0] = 0.0
+        out[:, G] = Rt @ gravity
+        out[:, U3] = U @ Rt.T
+        out[:, UD] = Ud @ Rt.T
+        out[:, RV] = pose[:3, :3].ravel()
+        out[:, PV] = pose[:3, 3]
         return out
     for k in range(N):
         st = base.state(float(ts[k]))
         Rt = st.pose[:3, :3].T
-        out[k, :6] = st.velocity
-        out[k, 6:12] = st.acceleration
-        out[k, 12:15] = Rt @ gravity
-        out[k, 15:18] = Rt @ U[k]
-        out[k, 18:21] = Rt @ Ud[k]
-        out[k, B_RV : B_RV + 9] = st.pose[:3, :3].ravel()
-        out[k, B_PV : B_PV + 3] = st.pose[:3, 3]
+        out[k, V0] = st.velocity
+        out[k, A0] = st.acceleration
+        out[k, G] = Rt @ gravity
+        out[k, U3] = Rt @ U[k]
+        out[k, UD] = Rt @ Ud[k]
+        out[k, RV] = st.pose[:3, :3].ravel()
+        out[k, PV] = st.pose[:3, 3]
     return out
 
 
@@ -292,16 +323,14 @@ def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
     return P.viscous * qd + P.coulomb * np.tanh(qd / P.epsilon)
 
 
-def _wet_added_mass(model: Model, env, rows, hyd, Q, base, t) -> np.ndarray:
+def _wet_added_mass(model: Model, env, AB, hyd, Q, base, t) -> np.ndarray:
     """(N, n, 6, 6) the links' wetted added mass per sample (field mode: free surface)."""
-    from hydroarm.hydro.field_nb import wet_added_mass_all
+    from hydroarm.plant.compiled import wet_added_mass_batch
 
     N, n = Q.shape
     B = base_array(as_base_motion(base), t, N, env)
     DM = np.zeros((N, n, 6, 6))
-    Rs, ps = np.empty((n, 3, 3)), np.empty((n, 3))
-    for k in range(N):
-        wet_added_mass_all(rows, hyd, Q[k], B[k], DM[k], Rs, ps)
+    wet_added_mass_batch(AB, hyd, Q, B, DM)
     return DM
 
 
@@ -348,12 +377,12 @@ def coriolis_matrix(model: Model, q, qd, env=None, base=None, t=0.0) -> np.ndarr
     env = as_environment(env)
     if env is None or not env.density or not env.added_mass:
         return coriolis_matrix_rigid(model, q, qd)
-    rows, hyd = fluid_arrays(model, env)
+    AB, hyd = fluid_arrays(model, env)
     if not field_mode(env):
         MA = hyd[0][:, L_MA : L_MA + 36].reshape(model.dof, 6, 6)
         return coriolis_matrix_rigid(model, q, qd, model.packed.I_spatial + MA)
     (Q, QD), single = as_states(model, [("q", q), ("qd", qd)])
-    DM = _wet_added_mass(model, env, rows, hyd, Q, base, t)
+    DM = _wet_added_mass(model, env, AB, hyd, Q, base, t)
     C = np.array(
         [
             coriolis_matrix_rigid(model, Q[k], QD[k], model.packed.I_spatial + DM[k])
@@ -414,9 +443,9 @@ def inverse_dynamics_details(
     B = base_array(bm, t, N, env)
     F, use = _fext(model, fext, N, single)
     ts = sample_times(t, N)
-    from hydroarm.dynamics.rnea import rnea_details_batch
+    from hydroarm.plant.compiled import rnea_details_batch
 
-    rows, hyd = fluid_arrays(model, env)
+    AB, hyd = fluid_arrays(model, env)
     P = model.packed
     tau = np.empty((N, n))
     W = np.empty((N, n, 6))
@@ -424,7 +453,7 @@ def inverse_dynamics_details(
     ps = np.empty((N, n, 3))
     V = np.empty((N, n, 6))
     A = np.empty((N, n, 6))
-    rnea_details_batch(rows, Q, QD, QDD, B, F, use, bool(friction), hyd, tau, W, Rs, ps, V, A)
+    rnea_details_batch(AB, hyd, Q, QD, QDD, B, F, use, bool(friction), tau, W, Rs, ps, V, A)
     _warn_reynolds(model, hyd, 3)
     # world poses of the vehicle at each sample, then of the link frames
     if bm.moving:

@@ -23,6 +23,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from hydroarm.hydro.packing import (
+    E_NU,
+    E_RHO,
     L_COB,
     L_MA,
     L_MFK,
@@ -168,7 +170,7 @@ def drag_wrenches(
     with the drag's dissipation in the relative flow and the current's share of its power,
     (N,) W each (_drag_power)."""
     LH, SH, QP, TRE, TCD, ENV = hyd[:6]
-    rho, nu = ENV[0], ENV[1]
+    rho, nu = ENV[E_RHO], ENV[E_NU]
     P = model.packed
     out = np.zeros(V.shape[:-1] + (6,))
     loss, flow = np.zeros(V.shape[0]), np.zeros(V.shape[0])
@@ -234,7 +236,7 @@ def _field_parts(model: Model, env, hyd, Tw: np.ndarray, V: np.ndarray, A: np.nd
     from hydroarm.hydro.surface import wetted_interval
 
     LH, SH, QP, TRE, TCD, ENV = hyd[:6]
-    rho, nu = ENV[0], ENV[1]
+    rho, nu = ENV[E_RHO], ENV[E_NU]
     P = model.packed
     N, n = V.shape[:2]
     R, p = Tw[..., :3, :3], Tw[..., :3, 3]
@@ -348,9 +350,10 @@ def breakdown_and_power(
     """``hydro_breakdown`` with the same arguments, and the fluid's power split into the drag's
     dissipation in the relative flow and the flow's power on the arm (FluidPower)."""
     from hydroarm.base_motion import as_base_motion
-    from hydroarm.dynamics.packing import kernel_rows
-    from hydroarm.dynamics.rnea import rnea_batch, rnea_details_batch
-    from hydroarm.hydro.packing import hydro_arrays
+    from hydroarm.base_row import B_G, B_RV, B_UD, B_V0, B_VEC_LEN
+    from hydroarm.dynamics.arrays import pack_arm
+    from hydroarm.dynamics.rnea import rnea_batch_rigid
+    from hydroarm.hydro.packing import E_FIELD, E_ON, hydro_arrays
     from hydroarm.kinematics.fk import chain_frames
     from hydroarm.plant.api import (
         as_environment,
@@ -362,6 +365,7 @@ def breakdown_and_power(
         joint_friction,
         sample_times,
     )
+    from hydroarm.plant.compiled import rnea_details_batch
 
     (Q, QD, QDD), single = as_states(model, [("q", q), ("qd", qd), ("qdd", qdd)])
     N, n = Q.shape
@@ -369,38 +373,39 @@ def breakdown_and_power(
     bm = as_base_motion(base)
     _, hyd = fluid_arrays(model, env)
     vac = hydro_arrays(model, None)
-    rows = kernel_rows(model)
+    AB = pack_arm(model)
     B = base_array(bm, t, N, env)
     ts = sample_times(t, N)
     fext0 = np.zeros((N, n, 6))
     Z = np.zeros((N, n))
     # rigid parts with the compiled RNEA (checked against Pinocchio in the tests)
+    still = slice(B_G, B_UD + B_VEC_LEN)  # gravity, current and its rate: zero
     Bi = B.copy()
-    Bi[:, :6] = 0.0
-    Bi[:, 12:21] = 0.0
+    Bi[:, B_V0 : B_V0 + 6] = 0.0
+    Bi[:, still] = 0.0
     inertia = np.empty((N, n))
-    rnea_batch(rows, Q, Z, QDD, Bi, fext0, False, False, vac, inertia)
+    rnea_batch_rigid(AB, Q, Z, QDD, Bi, fext0, False, False, inertia)
     Bm = B.copy()
-    Bm[:, 12:21] = 0.0
+    Bm[:, still] = 0.0
     motion = np.empty((N, n))
-    rnea_batch(rows, Q, QD, QDD, Bm, fext0, False, False, vac, motion)
+    rnea_batch_rigid(AB, Q, QD, QDD, Bm, fext0, False, False, motion)
     Bg = np.zeros_like(B)
-    Bg[:, 12:15] = B[:, 12:15]
-    Bg[:, 21:] = B[:, 21:]
+    Bg[:, B_G : B_G + B_VEC_LEN] = B[:, B_G : B_G + B_VEC_LEN]
+    Bg[:, B_RV:] = B[:, B_RV:]  # the vehicle's pose and the time
     gravity = np.empty((N, n))
-    rnea_batch(rows, Q, Z, Z, Bg, fext0, False, False, vac, gravity)
+    rnea_batch_rigid(AB, Q, Z, Z, Bg, fext0, False, False, gravity)
     parts = {name: np.zeros((N, n)) for name in EFFECTS}
     parts["inertia"], parts["coriolis"], parts["gravity"] = inertia, motion - inertia, gravity
     if friction:
         parts["friction"] = joint_friction(model, QD)
     dissipation, flow, munk = np.zeros(N), np.zeros(N), np.zeros(N)
     LH, ENV = hyd[0], hyd[5]
-    if ENV[6] and ENV[7]:
+    if ENV[E_ON] and ENV[E_FIELD]:
         Fj, Tall = chain_frames(model, Q)
         tau_k = np.empty((N, n))
         W, Rs, ps = np.empty((N, n, 6)), np.empty((N, n, 3, 3)), np.empty((N, n, 3))
         V, A = np.empty((N, n, 6)), np.empty((N, n, 6))
-        rnea_details_batch(rows, Q, QD, QDD, B, fext0, False, False, vac, tau_k, W, Rs, ps, V, A)
+        rnea_details_batch(AB, vac, Q, QD, QDD, B, fext0, False, False, tau_k, W, Rs, ps, V, A)
         if bm.moving:
             poses = np.array([bm.state(float(tk)).pose for tk in ts])
         else:
@@ -415,16 +420,16 @@ def breakdown_and_power(
         parts["added_mass_coriolis"] = project(model, Fj, Tall, f["amc"])
         parts["fluid_acceleration"] = project(model, Fj, Tall, -f["fa"])
         parts["drag"] = project(model, Fj, Tall, -f["drag"])
-    elif ENV[6]:
+    elif ENV[E_ON]:
         MA = LH[:, L_MA : L_MA + 36].reshape(n, 6, 6)
         MFK = LH[:, L_MFK : L_MFK + 36].reshape(n, 6, 6)
-        rhoV, cob = LH[:, 72], LH[:, 73:76]
+        rhoV, cob = LH[:, L_RHOV], LH[:, L_COB : L_COB + 3]
         Fj, Tall = chain_frames(model, Q)
         g_w = gravity_of(env)
         tau_k = np.empty((N, n))
         W, Rs, ps = np.empty((N, n, 6)), np.empty((N, n, 3, 3)), np.empty((N, n, 3))
         V, A = np.empty((N, n, 6)), np.empty((N, n, 6))
-        rnea_details_batch(rows, Q, QD, QDD, B, fext0, False, False, vac, tau_k, W, Rs, ps, V, A)
+        rnea_details_batch(AB, vac, Q, QD, QDD, B, fext0, False, False, tau_k, W, Rs, ps, V, A)
         if bm.moving:
             Rv = np.array([bm.state(float(tk)).pose[:3, :3] for tk in ts])
         else:

@@ -28,10 +28,8 @@ import numpy as np
 
 from hydroarm.base_motion import as_base_motion
 from hydroarm.base_row import B_T, BASE_LEN
-from hydroarm.dynamics.aba import aba_batch, aba_core, aba_views, aba_workspace_size
-from hydroarm.dynamics.crba import crba, crba_batch
-from hydroarm.dynamics.packing import COL_I
-from hydroarm.dynamics.rnea import rnea_batch, rnea_core, rnea_views, rnea_workspace_size
+from hydroarm.dynamics.arrays import arm_model
+from hydroarm.dynamics.crba import crba_batch as crba_batch_rigid
 from hydroarm.hydro.packing import field_mode
 from hydroarm.jit import jit, kernel
 from hydroarm.model.model import Model
@@ -40,13 +38,21 @@ from hydroarm.plant.api import (
     _finish,
     _reynolds_limits,
     _warn_reynolds,
-    _wet_added_mass,
     as_environment,
     as_states,
     base_array,
     coriolis_matrix,
     fluid_arrays,
     static_environment,
+)
+from hydroarm.plant.compiled import (
+    aba_batch,
+    crba_batch,
+    forward_state,
+    inverse_state,
+    plant_workspace,
+    rnea_batch,
+    workspace_size,
 )
 from hydroarm.plant.packed import pack_model, unpack
 
@@ -100,41 +106,43 @@ def base_at(base, t, out):
 
 @jit
 def inverse_one(MB, limits, q, qd, qdd, base, t, friction, tau):
-    """τ (n,) for one state on the packed buffer MB (dynamics/packed.py; its friction flag is
+    """τ (n,) for one state on the packed buffer MB (plant/packed.py; its friction flag is
     ignored for ``friction``), the base row ``base`` at time ``t``; returns the status bits
     (BAD_INPUT: nothing computed)."""
-    rows, hyd, _ = unpack(MB)
-    n = rows.shape[0]
+    AB, hyd, _ = unpack(MB)
+    m = arm_model(AB)
+    n = m.parent.shape[0]
     if not (same_length(n, q, qd, qdd, tau) and math.isfinite(t)):
         return BAD_INPUT
     if not (all_finite(q) and all_finite(qd) and all_finite(qdd)):
         return BAD_INPUT
-    F, Rs, ps, W, FL = rnea_views(np.empty(rnea_workspace_size(n)), n)
     remax = np.zeros(hyd[6].shape[0])
     b = np.empty(BASE_LEN)
     base_at(base, t, b)
     h = (hyd[0], hyd[1], hyd[2], hyd[3], hyd[4], hyd[5], remax, hyd[7])
-    # fext (F here) is never read: use_fext is False
-    rnea_core(rows, q, qd, qdd, b, F, False, friction, h, tau, F, Rs, ps, W, FL)
+    fl, d = plant_workspace(h, np.empty(workspace_size(n)), n)
+    # fext (d.f here) is never read: use_fext is False
+    inverse_state(m, fl, d, q, qd, qdd, b, d.f, False, friction, tau)
     return prepared_status(tau, remax, limits)
 
 
 @jit
 def forward_one(MB, limits, q, qd, tau, base, t, friction, qdd):
     """q̈ (n,) for one state on MB, as inverse_one; returns the status bits."""
-    rows, hyd, _ = unpack(MB)
-    n = rows.shape[0]
+    AB, hyd, _ = unpack(MB)
+    m = arm_model(AB)
+    n = m.parent.shape[0]
     if not (same_length(n, q, qd, tau, qdd) and math.isfinite(t)):
         return BAD_INPUT
     if not (all_finite(q) and all_finite(qd) and all_finite(tau)):
         return BAD_INPUT
-    ws = aba_views(np.empty(aba_workspace_size(n)), n)
     remax = np.zeros(hyd[6].shape[0])
     b = np.empty(BASE_LEN)
     base_at(base, t, b)
     h = (hyd[0], hyd[1], hyd[2], hyd[3], hyd[4], hyd[5], remax, hyd[7])
-    # fext (V here) is never read: use_fext is False
-    aba_core(rows, q, qd, tau, b, ws[2], False, friction, h, qdd, ws)
+    fl, d = plant_workspace(h, np.empty(workspace_size(n)), n)
+    # fext (d.f here) is never read: use_fext is False
+    forward_state(m, fl, d, q, qd, tau, b, d.f, False, friction, qdd)
     return prepared_status(qdd, remax, limits)
 
 
@@ -158,7 +166,7 @@ class Dynamics:
         self.env = as_environment(env)
         self.base = as_base_motion(base)
         self.n = model.dof
-        self.rows, self._hyd = fluid_arrays(model, self.env)
+        self.AB, self._hyd = fluid_arrays(model, self.env)
         self._MB = pack_model(model, self.env)
         self._limits = np.array(model.derived("hydro.re_limits", _reynolds_limits), dtype=float)
         self._field = field_mode(self.env)
@@ -219,7 +227,7 @@ class Dynamics:
         F, use = fext_array(self.model, fext, N, single)
         out = np.empty((N, self.n))
         hyd = self._fresh_hyd()
-        batch(self.rows, Q, QD, X, B, F, use, bool(friction), hyd, out)
+        batch(self.AB, hyd, Q, QD, X, B, F, use, bool(friction), out)
         _warn_reynolds(self.model, hyd, stacklevel + 1)  # + this frame
         return _finish(out, single)
 
@@ -246,20 +254,17 @@ class Dynamics:
         ):
             # the batch kernel on a batch of one (already compiled for the module functions)
             M = np.empty((1, self.n, self.n))
-            crba_batch(self.rows, q[None], M)
+            crba_batch_rigid(self.AB, q[None], M)
             if math.isfinite(M.sum()):
                 return M[0]
         (Q,), single = as_states(self.model, [("q", q)])
         N, n = Q.shape
         M = np.empty((N, n, n))
         if self._field:
-            DM = _wet_added_mass(self.model, self.env, self.rows, self._hyd, Q, self.base, t)
-            for k in range(N):
-                rk = self.rows.copy()
-                rk[:, COL_I : COL_I + 36] += DM[k].reshape(n, 36)
-                crba(rk, Q[k], M[k])
+            B = base_array(self.base, t, N, self.env)
+            crba_batch(self.AB, self._hyd, Q, B, M)
             return _finish(M, single)
-        crba_batch(self.rows, Q, M)
+        crba_batch_rigid(self.AB, Q, M)
         return _finish(M, single)
 
     def gravity(self, q, t=0.0) -> np.ndarray:

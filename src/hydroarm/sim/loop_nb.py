@@ -6,7 +6,10 @@ place), so the Python driver can show progress, bound memory (the base array hol
 chunk's half steps) and stop cleanly. Fixed-step methods: classic RK4 (method 0) and
 semi-implicit (symplectic) Euler, q̇ ← q̇ + dt q̈(q, q̇), q ← q + dt q̇ (method 1).
 
-Controllers (the controller's own model ``crows``/``chyd`` and base array ``CBASE``):
+The plant is the arm buffer ``AB`` (dynamics/arrays.py) in its fluid ``hyd`` (hydro/packing.py),
+stepped by plant/compiled.py's forward_state on one workspace.
+
+Controllers (the controller's own model ``cAB``/``chyd`` and base array ``CBASE``):
 0 none (τ = 0), 1 PID τ = Kp e + Kd ė + Ki I + τ_ff, 2 the same + G(q_m) (gravity and
 buoyancy of the controller's model), 3 computed torque τ = RNEA_c(q_m, q̇_m, q̈_r + Kp e + Kd ė)
 (friction of the controller's model included). e = q_r − q_m with q_m the measured position
@@ -40,9 +43,10 @@ import math
 
 import numpy as np
 
-from hydroarm.dynamics.aba import aba_core, aba_workspace
-from hydroarm.dynamics.rnea import rnea_core, rnea_views, rnea_workspace_size
+from hydroarm.base_row import B_G, B_RV, B_VEC_LEN
+from hydroarm.dynamics.arrays import arm_model
 from hydroarm.jit import jit, kernel
+from hydroarm.plant.compiled import forward_state, inverse_state, plant_workspace, workspace_size
 
 QD_BLOWUP = 1.0e4  # rad/s: a state this fast has diverged
 EV_LIMIT, EV_SATURATION, EV_STEP_ERROR = 0, 1, 2
@@ -74,9 +78,9 @@ def stop_torque(q, qd, lo, hi, k, d, out):
 
 @jit
 def run_chunk(
-    rows,
+    AB,
     hyd,
-    crows,
+    cAB,
     chyd,
     x,
     tau_hold,
@@ -122,10 +126,12 @@ def run_chunk(
     integ (n,) the PID integral, ki and kb (n,) its gains (module docstring). Step k_stop
     (the run's last instant) is controlled and sampled but not integrated. Returns (status,
     next step, n_events)."""
-    n = rows.shape[0]
+    m = arm_model(AB)
+    cm = arm_model(cAB)
+    n = m.parent.shape[0]
     friction = True
-    ws = aba_workspace(n)
-    F, Rr, pr, WR, FL = rnea_views(np.empty(rnea_workspace_size(n)), n)
+    fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
+    cfl, cd = plant_workspace(chyd, np.empty(workspace_size(n)), n)
     fext = np.zeros((n, 6))
     qm = np.empty(n)
     qdm = np.empty(n)
@@ -173,22 +179,8 @@ def run_chunk(
                         + kp[i] * (REF[cr, 0, i] - qm[i])
                         + kd[i] * (REF[cr, 1, i] - qdm[i])
                     )
-                rnea_core(
-                    crows,
-                    qm,
-                    qdm,
-                    acc,
-                    CBASE[cbi],
-                    fext,
-                    False,
-                    True,
-                    chyd,
-                    tau_hold,
-                    F,
-                    Rr,
-                    pr,
-                    WR,
-                    FL,
+                inverse_state(
+                    cm, cfl, cd, qm, qdm, acc, CBASE[cbi], fext, False, True, tau_hold
                 )
             else:
                 for i in range(n):
@@ -198,13 +190,11 @@ def run_chunk(
                     # G(q_m): gravity (and buoyancy) only: no base motion, no current
                     for j in range(cb.shape[0]):
                         cb[j] = 0.0
-                    for j in range(12, 15):
+                    for j in range(B_G, B_G + B_VEC_LEN):
                         cb[j] = CBASE[cbi, j]
-                    for j in range(21, cb.shape[0]):  # vehicle pose and time
+                    for j in range(B_RV, cb.shape[0]):  # vehicle pose and time
                         cb[j] = CBASE[cbi, j]
-                    rnea_core(
-                        crows, qm, zeros, zeros, cb, fext, False, False, chyd, tq, F, Rr, pr, WR, FL
-                    )
+                    inverse_state(cm, cfl, cd, qm, zeros, zeros, cb, fext, False, False, tq)
                     for i in range(n):
                         tau_hold[i] += tq[i]
             for i in range(n):
@@ -272,7 +262,7 @@ def run_chunk(
                     tq[i] = 0.0
             for i in range(n):
                 tq[i] += tau_hold[i]
-            aba_core(rows, qs, qds, tq, BASE[bb], fext, False, friction, hyd, acc, ws)
+            forward_state(m, fl, d, qs, qds, tq, BASE[bb], fext, False, friction, acc)
             kk = k1s if stage == 0 else (k2s if stage == 1 else (k3s if stage == 2 else k4s))
             for i in range(n):
                 kk[i] = qds[i]
@@ -296,8 +286,8 @@ def run_chunk(
                         tq[i] = 0.0
                 for i in range(n):
                     tq[i] += tau_hold[i]
-                aba_core(
-                    rows, xs[0:n], xs[n : 2 * n], tq, BASE[b2], fext, False, friction, hyd, acc, ws
+                forward_state(
+                    m, fl, d, xs[0:n], xs[n : 2 * n], tq, BASE[b2], fext, False, friction, acc
                 )
             for i in range(n):
                 if method == 0:
