@@ -1,4 +1,4 @@
-"""The prepared dynamics handle hydroarm.Dynamics (dynamics/handle.py): bit for bit the numbers
+"""The prepared dynamics handle hydroarm.Dynamics (plant/handle.py): bit for bit the numbers
 the kernels give when called as the module functions called them before the handle existed,
 Pinocchio's in vacuum, bad input named, batches, the cache of the module functions."""
 
@@ -13,15 +13,14 @@ import pytest
 import hydroarm
 from hydroarm import ConstantAcceleration, Dynamics, Environment, FixedBase
 from hydroarm.base_motion import as_base_motion
-from hydroarm.dynamics.aba import aba_batch
+from hydroarm.dynamics.arrays import pack_arm
 from hydroarm.dynamics.crba import crba, crba_batch
-from hydroarm.dynamics.packing import COL_I
-from hydroarm.dynamics.rnea import rnea_batch
 from hydroarm.errors import InputError, NumericalError
 from hydroarm.hydro.drag_coefficient import ReynoldsRangeWarning
 from hydroarm.hydro.packing import field_mode
 from hydroarm.plant import handle
 from hydroarm.plant.api import _wet_added_mass, base_array, fluid_arrays
+from hydroarm.plant.compiled import aba_batch, rnea_batch
 from hydroarm.spatial import rot_axis, transform
 
 SEED = hydroarm.load_model("seed")
@@ -54,27 +53,25 @@ def _before(model, env, base, Q, QD, X, t, friction, kernel):
     called the kernels before the handle: packed arrays, base rows and a fresh REMAX each
     call."""
     env = hydroarm.plant.api.as_environment(env)
-    rows, hyd = fluid_arrays(model, env)
+    AB, hyd = fluid_arrays(model, env)
     B = base_array(as_base_motion(base), t, Q.shape[0], env)
     out = np.empty(Q.shape)
     F = np.zeros(Q.shape + (6,))
-    kernel(rows, Q, QD, X, B, F, False, friction, hyd, out)
+    kernel(AB, hyd, Q, QD, X, B, F, False, friction, out)
     return out
 
 
 def _mass_before(model, env, base, Q, t):
     env = hydroarm.plant.api.as_environment(env)
-    rows, hyd = fluid_arrays(model, env)
+    AB, hyd = fluid_arrays(model, env)
     N, n = Q.shape
     M = np.empty((N, n, n))
     if not field_mode(env):
-        crba_batch(rows, Q, M)
+        crba_batch(AB, Q, M)
         return M
-    DM = _wet_added_mass(model, env, rows, hyd, Q, base, t)
+    DM = _wet_added_mass(model, env, AB, hyd, Q, base, t)
     for k in range(N):
-        rk = rows.copy()
-        rk[:, COL_I : COL_I + 36] += DM[k].reshape(n, 36)
-        crba(rk, Q[k], M[k])
+        crba(pack_arm(model, I_extra=DM[k]), Q[k], M[k])
     return M
 
 

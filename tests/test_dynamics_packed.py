@@ -1,4 +1,4 @@
-"""The one-buffer per-call entry points (dynamics/packed.py) against the public functions."""
+"""The one-buffer per-call entry points (plant/packed.py) against the public functions."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import hydroarm
 from hydroarm.base_motion import ConstantAcceleration
 from hydroarm.errors import InputError
 from hydroarm.hydro.packing import hydro_arrays
-from hydroarm.plant.api import base_array
+from hydroarm.plant.api import base_array, fluid_arrays
 from hydroarm.plant.packed import (
     aba_packed,
     pack_model,
@@ -58,9 +58,10 @@ def test_buffer_layout_round_trips_and_records_reynolds():
     arm = hydroarm.load_model("seed")
     env = ENVS["seawater+current"]
     MB = pack_model(arm, env)
-    rows, hyd, friction = unpack(MB)
+    AB, hyd, friction = unpack(MB)
     ref = hydro_arrays(arm, env)
     assert friction
+    np.testing.assert_array_equal(AB, fluid_arrays(arm, env)[0])
     for got, want in zip(hyd[:6], ref[:6], strict=True):
         np.testing.assert_array_equal(got, np.asarray(want))
     assert np.all(hyd[6] == 0.0)

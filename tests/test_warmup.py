@@ -12,11 +12,11 @@ import sys
 PROBE = """
 import json
 import os
-from hydroarm.dynamics.aba import aba_batch
-from hydroarm.dynamics.crba import crba_batch
+from hydroarm.dynamics.crba import crba_batch as crba_batch_rigid
+from hydroarm.plant.compiled import (
+    aba_batch, crba_batch, rnea_batch, rnea_details_batch, wet_added_mass_batch,
+)
 from hydroarm.plant.packed import aba_packed, rnea_packed
-from hydroarm.dynamics.rnea import rnea_batch, rnea_details_batch
-from hydroarm.hydro.field_nb import wet_added_mass_all
 from hydroarm.sensors import gripper
 from hydroarm.sim.loop_nb import run_chunk
 from hydroarm.warmup import compile_kernels
@@ -25,10 +25,11 @@ kernels = {
     "rnea_batch": rnea_batch,
     "rnea_details_batch": rnea_details_batch,
     "crba_batch": crba_batch,
+    "crba_batch_rigid": crba_batch_rigid,
     "aba_batch": aba_batch,
     "aba_packed": aba_packed,
     "rnea_packed": rnea_packed,
-    "wet_added_mass_all": wet_added_mass_all,
+    "wet_added_mass_batch": wet_added_mass_batch,
     "run_chunk": run_chunk,
 }
 before = {name: len(k.signatures) for name, k in kernels.items()}

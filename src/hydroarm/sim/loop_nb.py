@@ -179,9 +179,7 @@ def run_chunk(
                         + kp[i] * (REF[cr, 0, i] - qm[i])
                         + kd[i] * (REF[cr, 1, i] - qdm[i])
                     )
-                inverse_state(
-                    cm, cfl, cd, qm, qdm, acc, CBASE[cbi], fext, False, True, tau_hold
-                )
+                inverse_state(cm, cfl, cd, qm, qdm, acc, CBASE[cbi], fext, False, True, tau_hold)
             else:
                 for i in range(n):
                     tau_hold[i] = kp[i] * (REF[cr, 0, i] - qm[i]) + kd[i] * (REF[cr, 1, i] - qdm[i])
