@@ -18,13 +18,14 @@ import numpy as np
 
 import hydroarm
 from common import per_call, pinocchio_model, report, resolved
-from hydroarm.base_row import BASE_LEN
-from hydroarm.dynamics.aba import aba, aba_batch, aba_rigid
+from hydroarm.base_row import B_G, BASE_LEN
+from hydroarm.dynamics.aba import aba_rigid
+from hydroarm.dynamics.arrays import pack_arm
 from hydroarm.dynamics.crba import crba
-from hydroarm.dynamics.packing import kernel_rows
-from hydroarm.dynamics.rnea import rnea, rnea_batch, rnea_rigid
+from hydroarm.dynamics.rnea import rnea_rigid
 from hydroarm.hydro.packing import hydro_arrays
 from hydroarm.model.random import random_model
+from hydroarm.plant.compiled import aba, aba_batch, rnea, rnea_batch
 
 N_BATCH = 1000
 
@@ -44,10 +45,10 @@ def main() -> None:
         rng = np.random.default_rng(0)
         q, qd, qdd = rng.uniform(-1, 1, (3, n))
         Q, QD, QDD = rng.uniform(-1, 1, (3, N_BATCH, n))
-        rows = kernel_rows(arm)
+        rows = pack_arm(arm)
         hyd = hydro_arrays(arm, None)
         base = np.zeros(BASE_LEN)
-        base[12:15] = [0.0, 0.0, -9.81]
+        base[B_G : B_G + 3] = [0.0, 0.0, -9.81]
         fext = np.zeros((n, 6))
         tau, M, a = np.empty(n), np.empty((n, n)), np.empty(n)
         BASE = np.tile(base, (N_BATCH, 1))
@@ -55,12 +56,12 @@ def main() -> None:
         TAU = np.empty((N_BATCH, n))
         pm, pd = pinocchio_model(arm)
         # same numbers first
-        rnea(rows, q, qd, qdd, base, fext, False, False, hyd, tau)
+        rnea(rows, hyd, q, qd, qdd, base, fext, False, False, tau)
         assert np.allclose(tau, pin.rnea(pm, pd, q, qd, qdd), atol=1e-9 * max(1, abs(tau).max()))
-        aba(rows, q, qd, tau, base, fext, False, False, hyd, a)
+        aba(rows, hyd, q, qd, tau, base, fext, False, False, a)
         crba(rows, q, M)
-        rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, hyd, TAU)
-        aba_batch(rows, Q, QD, TAU, BASE, FEXT, False, False, hyd, np.empty((N_BATCH, n)))
+        rnea_batch(rows, hyd, Q, QD, QDD, BASE, FEXT, False, False, TAU)
+        aba_batch(rows, hyd, Q, QD, TAU, BASE, FEXT, False, False, np.empty((N_BATCH, n)))
 
         rnea_args = (rows, q, qd, qdd, base, fext, False, False, tau)
         aba_args = (rows, q, qd, tau, base, fext, False, False, a)
@@ -83,7 +84,7 @@ def main() -> None:
         )
         t_batch = (
             per_call(
-                lambda: rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, hyd, TAU),
+                lambda: rnea_batch(rows, hyd, Q, QD, QDD, BASE, FEXT, False, False, TAU),
                 min_time=0.5,
             )
             / N_BATCH

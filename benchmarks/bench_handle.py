@@ -6,8 +6,8 @@ seawater (the target: the handle ≤ 5 µs above its kernel for ``inverse`` and 
 waves, and with what makes the base row depend on t (a ramped current, a moving base). Timed in
 interleaved rounds (common.interleaved), best of nine:
 
-- ``kernel``: the general entry point (rnea, aba: rows and the eight fluid arrays) called with
-  prepared buffers, its overload resolved once (common.resolved);
+- ``kernel``: the general entry point (plant/compiled.py rnea, aba: the arm buffer and the
+  eight fluid arrays) called with prepared buffers, its overload resolved once (common.resolved);
 - ``handle kernel``: the handle's own compiled call (handle.inverse_one / forward_one: one
   packed buffer, the finiteness checks and the status word) through Numba's dispatcher, as the
   handle calls it;
@@ -22,8 +22,7 @@ import numpy as np
 
 import hydroarm
 from common import interleaved, pinocchio_model, report, resolved
-from hydroarm.dynamics.aba import aba
-from hydroarm.dynamics.rnea import rnea
+from hydroarm.plant.compiled import aba, rnea
 from hydroarm.plant.handle import forward_one, inverse_one
 
 
@@ -54,21 +53,21 @@ def main() -> None:
     for name, (env, base) in cases().items():
         dyn = hydroarm.Dynamics(arm, env, base)
         t = 0.5
-        rows, hyd = dyn.rows, dyn._fresh_hyd()
+        AB, hyd = dyn.AB, dyn._fresh_hyd()
         b = hydroarm.plant.api.base_array(dyn.base, t, 1, dyn.env)[0]
         fext = np.zeros((n, 6))
         tau, a = dyn.inverse(q, qd, qdd, t), np.empty(n)
         out = np.empty(n)
         row = b if dyn._row is None else dyn._row
-        r_e = resolved(rnea, rows, q, qd, qdd, b, fext, False, True, hyd, out)
-        a_e = resolved(aba, rows, q, qd, tau, b, fext, False, True, hyd, a)
+        r_e = resolved(rnea, AB, hyd, q, qd, qdd, b, fext, False, True, out)
+        a_e = resolved(aba, AB, hyd, q, qd, tau, b, fext, False, True, a)
         inverse_one(dyn._MB, dyn._limits, q, qd, qdd, row, t, True, out)
         forward_one(dyn._MB, dyn._limits, q, qd, tau, row, t, True, a)
         assert np.array_equal(dyn.forward(q, qd, tau, t), hydroarm.forward_dynamics(
             arm, q, qd, tau, env, base, t))  # fmt: skip
         T = interleaved(
             {
-                "kernel": lambda: r_e(rows, q, qd, qdd, b, fext, False, True, hyd, out),
+                "kernel": lambda: r_e(AB, hyd, q, qd, qdd, b, fext, False, True, out),
                 "handle kernel": lambda: inverse_one(
                     dyn._MB, dyn._limits, q, qd, qdd, row, t, True, out
                 ),
@@ -77,7 +76,7 @@ def main() -> None:
                     arm, q, qd, qdd, env, base, t
                 ),
                 "pin.rnea": lambda: pin.rnea(pm, pd, q, qd, qdd),
-                "aba kernel": lambda: a_e(rows, q, qd, tau, b, fext, False, True, hyd, a),
+                "aba kernel": lambda: a_e(AB, hyd, q, qd, tau, b, fext, False, True, a),
                 "handle aba kernel": lambda: forward_one(
                     dyn._MB, dyn._limits, q, qd, tau, row, t, True, a
                 ),

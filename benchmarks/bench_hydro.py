@@ -5,10 +5,10 @@ Run: ``python benchmarks/bench_hydro.py``. The seed arm in seawater at 15 °C wi
 the current's terms. Reported as µs and ratios hydroarm / Pinocchio:
 
 - forward dynamics per call with every effect, against pin.aba (rigid; target ≤ 3×): the
-  per-call entry point ``aba_packed`` (dynamics/packed.py: the model and its fluid in one
+  per-call entry point ``aba_packed`` (plant/packed.py: the model and its fluid in one
   buffer, a reusable workspace, like Pinocchio's (model, data)), and the general entry ``aba``
-  (rows and eight fluid arrays); both with the compiled overload resolved once
-  (common.resolved), ``aba`` also through Numba's dispatcher;
+  (plant/compiled.py: the arm buffer and eight fluid arrays); both with the compiled overload
+  resolved once (common.resolved), ``aba`` also through Numba's dispatcher;
 - batched inverse dynamics with every effect, N = 1000, per sample against pin.rnea per call
   (target ≤ 3×);
 - the same kernels in vacuum, to show what the water costs;
@@ -21,10 +21,8 @@ import numpy as np
 
 import hydroarm
 from common import interleaved, per_call, pinocchio_model, report, resolved
-from hydroarm.dynamics.aba import aba
-from hydroarm.dynamics.rnea import rnea_batch
-from hydroarm.hydro.packing import hydro_arrays, hydro_rows
-from hydroarm.plant.api import base_array
+from hydroarm.plant.api import base_array, fluid_arrays
+from hydroarm.plant.compiled import aba, rnea_batch
 from hydroarm.plant.packed import aba_packed, pack_model, packed_workspace
 
 N_BATCH = 1000
@@ -40,8 +38,8 @@ def main() -> None:
     q, qd, tau = rng.uniform(-1, 1, (3, n))
     Q, QD, QDD = rng.uniform(-1, 1, (3, N_BATCH, n))
     pm, pd = pinocchio_model(arm)
-    rows_w, hyd_w = hydro_rows(arm, env), hydro_arrays(arm, env)
-    rows_v, hyd_v = hydro_rows(arm, None), hydro_arrays(arm, None)
+    AB_w, hyd_w = fluid_arrays(arm, env)
+    AB_v, hyd_v = fluid_arrays(arm, None)
     base_w = base_array(hydroarm.FixedBase(), 0.0, 1, env)[0]
     base_v = base_array(hydroarm.FixedBase(), 0.0, 1, None)[0]
     BASE_W = np.tile(base_w, (N_BATCH, 1))
@@ -51,13 +49,13 @@ def main() -> None:
     a = np.empty(n)
     TAU = np.empty((N_BATCH, n))
     # compile, and the same numbers as the public functions
-    aba(rows_w, q, qd, tau, base_w, fext, False, True, hyd_w, a)
+    aba(AB_w, hyd_w, q, qd, tau, base_w, fext, False, True, a)
     assert np.allclose(a, hydroarm.forward_dynamics(arm, q, qd, tau, env=env), atol=1e-10)
-    rnea_batch(rows_w, Q, QD, QDD, BASE_W, FEXT, False, True, hyd_w, TAU)
+    rnea_batch(AB_w, hyd_w, Q, QD, QDD, BASE_W, FEXT, False, True, TAU)
     assert np.allclose(TAU, hydroarm.inverse_dynamics(arm, Q, QD, QDD, env=env), atol=1e-10)
 
-    args_w = (rows_w, q, qd, tau, base_w, fext, False, True, hyd_w, a)
-    args_v = (rows_v, q, qd, tau, base_v, fext, False, True, hyd_v, a)
+    args_w = (AB_w, hyd_w, q, qd, tau, base_w, fext, False, True, a)
+    args_v = (AB_v, hyd_v, q, qd, tau, base_v, fext, False, True, a)
     aba_e = resolved(aba, *args_w)
     MB_w, MB_v = pack_model(arm, env), pack_model(arm, None)
     WS = packed_workspace(MB_w)
@@ -72,8 +70,8 @@ def main() -> None:
             "aba_w": lambda: aba_e(*args_w),
             "aba_v": lambda: aba_e(*args_v),
             "aba_wd": lambda: aba(*args_w),
-            "id_w": lambda: rnea_batch(rows_w, Q, QD, QDD, BASE_W, FEXT, False, True, hyd_w, TAU),
-            "id_v": lambda: rnea_batch(rows_v, Q, QD, QDD, BASE_V, FEXT, False, True, hyd_v, TAU),
+            "id_w": lambda: rnea_batch(AB_w, hyd_w, Q, QD, QDD, BASE_W, FEXT, False, True, TAU),
+            "id_v": lambda: rnea_batch(AB_v, hyd_v, Q, QD, QDD, BASE_V, FEXT, False, True, TAU),
             "p_aba": lambda: pin.aba(pm, pd, q, qd, tau),
             "p_rnea": lambda: pin.rnea(pm, pd, q, qd, tau),
         }
