@@ -31,10 +31,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from hydroarm.base_row import B_PV, B_RV, B_T
-from hydroarm.dynamics.packing import COL_PA, COL_PB, COL_RA, COL_RB, COL_TYPE
 from hydroarm.hydro.flow_nb import flow_at
 from hydroarm.hydro.packing import (
     E_BUOY,
@@ -58,8 +54,7 @@ from hydroarm.hydro.packing import (
 )
 from hydroarm.hydro.surface import wet_interval
 from hydroarm.hydro.wrench_nb import _crf_add, strip_drag
-from hydroarm.jit import jit, kernel
-from hydroarm.spatial_nb import world_pose_step
+from hydroarm.jit import kernel
 
 _G2 = (0.5 - 0.5 / math.sqrt(3.0), 0.5 + 0.5 / math.sqrt(3.0))
 
@@ -141,41 +136,6 @@ def link_wet_added_mass(i, Rw, pw, t, hyd, dM):
                 dM, S[S_P0] + sg * ex, S[S_P0 + 1] + sg * ey, S[S_P0 + 2] + sg * ez, mA,
                 0.5 * (s1 - s0),
             )  # fmt: skip
-
-
-@kernel
-def _row_joint_transform(row, q, R, p):
-    """(R, p) of ^{i-1}T_i(q) for one row of the old packed model (dynamics/packing.py).
-    Transitional: it goes with this module when the fluid stage replaces it."""
-    c, s, dz = (1.0, 0.0, q) if row[COL_TYPE] != 0.0 else (np.cos(q), np.sin(q), 0.0)
-    for r in range(3):
-        a0 = row[COL_RA + 3 * r]
-        a1 = row[COL_RA + 3 * r + 1]
-        m0 = a0 * c + a1 * s
-        m1 = -a0 * s + a1 * c
-        m2 = row[COL_RA + 3 * r + 2]
-        for k in range(3):
-            R[r, k] = m0 * row[COL_RB + k] + m1 * row[COL_RB + 3 + k] + m2 * row[COL_RB + 6 + k]
-        p[r] = (
-            row[COL_PA + r] + m0 * row[COL_PB] + m1 * row[COL_PB + 1] + m2 * (row[COL_PB + 2] + dz)
-        )
-
-
-@jit
-def wet_added_mass_all(rows, hyd, q, base, DM, Rs, ps):
-    """DM (n, 6, 6): every link's wetted added mass at configuration q (base array ``base``);
-    Rs (n, 3, 3), ps (n, 3) scratch for the joint transforms."""
-    n = rows.shape[0]
-    Rw = np.empty((3, 3))
-    pw = np.empty(3)
-    for r in range(3):
-        pw[r] = base[B_PV + r]
-        for c in range(3):
-            Rw[r, c] = base[B_RV + 3 * r + c]
-    for i in range(n):
-        _row_joint_transform(rows[i], q[i], Rs[i], ps[i])
-        world_pose_step(Rw, pw, Rs[i], ps[i])
-        link_wet_added_mass(i, Rw, pw, base[B_T], hyd, DM[i])
 
 
 @kernel
