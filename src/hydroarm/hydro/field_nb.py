@@ -1,7 +1,7 @@
 """The fluid's wrench on one link in a flow field with a free surface, compiled ("field mode").
 
 Used instead of hydro/wrench_nb.py when the environment has a free surface, waves or a current
-profile (ENV[E_FIELD] = 1). The kernel rows then hold the rigid inertias only, and this
+profile (ENV[E_FIELD] = 1). The arm buffer then holds the rigid inertias only, and this
 function also returns the link's added mass over its wetted part, M_A,wet (6×6, link
 coordinates), which the recursions add to the link inertia (quasi-static: no dM_A/dt term).
 
