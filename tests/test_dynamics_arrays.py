@@ -403,3 +403,28 @@ def test_parent_indices_are_honoured():
     a_add = np.empty(n)
     _aba_ws(AB, WS, q, qd, t_add, base, True, True, True, a_add)
     np.testing.assert_allclose(a_add, qdd, rtol=0, atol=1e-9)
+
+
+def _rss_bytes() -> int:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096
+
+
+@pytest.mark.skipif(not __import__("os").path.exists("/proc/self/statm"), reason="needs /proc")
+def test_entry_points_free_their_workspace():
+    """The views of the one-buffer entry points are built without reference counts (in a
+    kernel): the workspace each call allocates must still be freed (a leak would keep
+    2000 × 40 kB here)."""
+    arm = random_model(30, seed=30, convention="dh", prismatic=0.0)
+    AB = pack_arm(arm)
+    q, qd, qdd = _state(30, 0)
+    tau, M, base, fext = np.empty(30), np.empty((30, 30)), _base(), np.zeros((30, 6))
+    rnea_rigid(AB, q, qd, qdd, base, fext, False, False, tau)
+    aba_rigid(AB, q, qd, tau, base, fext, False, False, qdd)
+    crba(AB, q, M)
+    before = _rss_bytes()
+    for _ in range(2000):
+        rnea_rigid(AB, q, qd, qdd, base, fext, False, False, tau)
+        aba_rigid(AB, q, qd, tau, base, fext, False, False, qdd)
+        crba(AB, q, M)
+    assert _rss_bytes() - before < 20e6

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import hydroarm
-from hydroarm.jit import KERNEL_OPTIONS, OPTIONS
+from hydroarm.jit import KERNEL_OPTIONS, OPTIONS, VIEW_OPTIONS
 
 SRC = Path(hydroarm.__file__).parent
 #: a Numba decorator or option written anywhere but hydroarm/jit.py
@@ -21,7 +21,7 @@ DECORATOR = re.compile(r"\bnjit\b|\bnumba\.jit\b|\bnb\.jit\b|\b_nrt\b|@numba\.|@
 #: a module compiled with the decorators of hydroarm.jit
 USES_JIT = re.compile(r"^\s*from hydroarm\.jit import", re.MULTILINE)
 #: a function decorated at module level with one of its decorators
-DECORATED = re.compile(r"^@(?:jit|kernel)\n", re.MULTILINE)
+DECORATED = re.compile(r"^@(?:jit|kernel|views)\n", re.MULTILINE)
 
 
 def _uncached(options: dict) -> dict:
@@ -63,6 +63,7 @@ def test_every_compiled_function_has_the_options_of_hydroarm_jit():
     want = {
         "jit": numba.njit(**_uncached(OPTIONS))(lambda: None).targetoptions,
         "kernel": numba.njit(**_uncached(KERNEL_OPTIONS))(lambda: None).targetoptions,
+        "views": numba.njit(**_uncached(VIEW_OPTIONS))(lambda: None).targetoptions,
     }
     assert want["kernel"]["_nrt"] is False and "_nrt" not in want["jit"]
     kinds = {key: [k for k, o in want.items() if f.targetoptions == o] for key, f in found.items()}
@@ -71,6 +72,7 @@ def test_every_compiled_function_has_the_options_of_hydroarm_jit():
     assert kinds["_cd_speed", "hydroarm.hydro.drag_coefficient"] == ["kernel"]
     assert kinds["_grip_steps", "hydroarm.sensors.gripper"] == ["jit"]  # it allocates
     assert kinds["aba_packed", "hydroarm.dynamics.packed"] == ["jit"]
+    assert kinds["arm_model", "hydroarm.dynamics.arrays"] == ["views"]  # inlined into callers
 
 
 def _inner(a, out):

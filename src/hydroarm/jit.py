@@ -1,4 +1,4 @@
-"""How hydroarm compiles with Numba: the two decorators every compiled function takes.
+"""How hydroarm compiles with Numba: the decorators every compiled function takes.
 
 Every Numba option the package uses is set here and nowhere else. Importing this module imports
 Numba (about 0.4 s), so the modules compiled on first use (``hydro/drag_coefficient.py``'s
@@ -52,6 +52,16 @@ The options (:data:`OPTIONS`, both decorators):
     explicitly through one of the two decorators. ``_nrt`` is private to Numba:
     tests/test_jit.py fails, saying what to do, if a Numba release drops it or stops honouring
     it.
+
+:data:`views` adds ``inline="always"`` to :data:`OPTIONS`:
+
+``inline="always"``
+    Numba inlines the function into each caller (at its own IR level, before LLVM). For the
+    functions that return the named views of a flat buffer (``dynamics/arrays.py``'s
+    ``arm_model``, ``arm_data``): returned through a call, every view is a reference-count
+    pair LLVM cannot remove; inlined, the pairs cancel. Measured on 2026-12-21 (2-core VM,
+    loaded; seed arm; best of 15 interleaved rounds): building the ArmModel (14 views) and the
+    ArmData (20 views) of one call costs 1.7 µs through calls and 0.1 µs inlined.
 """
 
 from __future__ import annotations
@@ -74,5 +84,9 @@ KERNEL_OPTIONS: Final[dict[str, Any]] = {**OPTIONS, "_nrt": False}
 jit = numba.njit(**OPTIONS)
 #: allocation-free kernels and helpers that return no arrays (no reference counting)
 kernel = numba.njit(**KERNEL_OPTIONS)
+#: the options of the functions that return views of a buffer: OPTIONS, inlined into callers
+VIEW_OPTIONS: Final[dict[str, Any]] = {**OPTIONS, "inline": "always"}
+#: functions that return (named tuples of) views of a flat buffer, inlined into every caller
+views = numba.njit(**VIEW_OPTIONS)
 
-__all__ = ["KERNEL_OPTIONS", "OPTIONS", "jit", "kernel"]
+__all__ = ["KERNEL_OPTIONS", "OPTIONS", "VIEW_OPTIONS", "jit", "kernel", "views"]

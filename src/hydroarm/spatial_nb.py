@@ -9,9 +9,12 @@ place; no helper allocates.
 
 from __future__ import annotations
 
-from numpy.lib.stride_tricks import as_strided
+from numba.core import cgutils, types
+from numba.core.imputils import impl_ret_borrowed
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
-from hydroarm.jit import jit, kernel
+from hydroarm.jit import kernel, views
 
 
 @kernel
@@ -130,19 +133,62 @@ def world_pose_step(Rw, pw, R, p):
             Rw[r, c] = a0 * R[0, c] + a1 * R[1, c] + a2 * R[2, c]
 
 
-@jit
+@intrinsic
+def carve(typingctx, buf, offset, shape):
+    """buf[offset : offset + prod(shape)] as a C-ordered array of ``shape`` (a tuple of ints)
+    sharing the 1-D contiguous ``buf``'s memory (its meminfo and parent). Lowered in place:
+    no call, no C helper (``reshape`` costs ≈ 80 ns a view), no function returning an array
+    (``as_strided`` is one, which a ``kernel`` may not call), and inside a ``kernel`` no
+    reference count. Measured on 2026-12-21 (loaded 2-core VM): 20 views in a kernel cost
+    nothing measurable; through ``jit`` functions, about 20-40 ns each."""
+    if not (isinstance(buf, types.Array) and buf.ndim == 1 and buf.layout == "C"):
+        return None
+    if not (
+        isinstance(shape, types.BaseTuple) and all(isinstance(t, types.Integer) for t in shape)
+    ):
+        return None
+    ndim = len(shape)
+    retty = types.Array(buf.dtype, ndim, "C", readonly=not buf.mutable)
+
+    def codegen(context, builder, signature, args):
+        bufv, off, shp = args
+        src = make_array(buf)(context, builder, bufv)
+        out = make_array(retty)(context, builder)
+        itemsize = context.get_constant(types.intp, context.get_abi_sizeof(src.data.type.pointee))
+        dims = [
+            context.cast(builder, v, t, types.intp)
+            for v, t in zip(cgutils.unpack_tuple(builder, shp, ndim), shape, strict=True)
+        ]
+        strides = [itemsize] * ndim
+        for k in range(ndim - 2, -1, -1):
+            strides[k] = builder.mul(strides[k + 1], dims[k + 1])
+        data = builder.gep(src.data, [context.cast(builder, off, signature.args[1], types.intp)])
+        populate_array(
+            out, data=data, shape=dims, strides=strides, itemsize=itemsize, meminfo=src.meminfo,
+            parent=src.parent,
+        )  # fmt: skip
+        return impl_ret_borrowed(context, builder, retty, out._getvalue())
+
+    return retty(buf, offset, shape), codegen
+
+
+@views
+def view1(buf, o, r):
+    """buf[o : o + r] as a view of the 1-D contiguous ``buf`` (see carve)."""
+    return carve(buf, o, (r,))
+
+
+@views
 def view2(buf, o, r, c):
-    """buf[o : o + r·c] as an (r, c) C-ordered view of the 1-D contiguous ``buf``. Built with
-    as_strided rather than reshape, which goes through a general C helper (benchmarks/README.md)."""
-    k = buf.itemsize
-    return as_strided(buf[o : o + r * c], shape=(r, c), strides=(c * k, k))
+    """buf[o : o + r·c] as an (r, c) C-ordered view of the 1-D contiguous ``buf`` (see
+    carve)."""
+    return carve(buf, o, (r, c))
 
 
-@jit
+@views
 def view3(buf, o, a, b, c):
-    """buf[o : o + a·b·c] as an (a, b, c) C-ordered view (see view2)."""
-    k = buf.itemsize
-    return as_strided(buf[o : o + a * b * c], shape=(a, b, c), strides=(b * c * k, c * k, k))
+    """buf[o : o + a·b·c] as an (a, b, c) C-ordered view (see carve)."""
+    return carve(buf, o, (a, b, c))
 
 
 @kernel

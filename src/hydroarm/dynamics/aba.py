@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydroarm.base_row import B_A0, B_SPATIAL_LEN
-from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_model
+from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_links, arm_model
 from hydroarm.dynamics.kinematics_nb import kinematics_pass
 from hydroarm.dynamics.rnea import friction_torque, subtract_weight
 from hydroarm.jit import jit, kernel
@@ -132,21 +132,32 @@ def aba_state(m, d, q, qd, tau, base, fext, use_fext, friction, qdd):
     aba_passes(m, d, qd, tau, base, use_fext, False, friction, qdd)
 
 
+@kernel
+def aba_buffers(AB, WS, q, qd, tau, base, fext, use_fext, friction, qdd):
+    """aba_state on the model buffer AB and the workspace buffer WS (dynamics/arrays.py)."""
+    m = arm_model(AB)
+    aba_state(m, arm_data(WS, m.parent.shape[0]), q, qd, tau, base, fext, use_fext, friction, qdd)
+
+
 @jit
 def aba_rigid(AB, q, qd, tau, base, fext, use_fext, friction, qdd):
     """q̈ (n,) for one state without fluid (AB: dynamics/arrays.py pack_arm; base a base row;
     fext (n, 6), read if ``use_fext``). One scratch allocation."""
+    WS = np.empty(arm_data_size(arm_links(AB)))
+    aba_buffers(AB, WS, q, qd, tau, base, fext, use_fext, friction, qdd)
+
+
+@kernel
+def aba_batch_buffers(AB, WS, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD):
+    """aba_state for every state k of a batch (row k of each argument)."""
     m = arm_model(AB)
-    n = m.parent.shape[0]
-    d = arm_data(np.empty(arm_data_size(n)), n)
-    aba_state(m, d, q, qd, tau, base, fext, use_fext, friction, qdd)
+    d = arm_data(WS, m.parent.shape[0])
+    for k in range(Q.shape[0]):
+        aba_state(m, d, Q[k], QD[k], TAU[k], BASE[k], FEXT[k], use_fext, friction, QDD[k])
 
 
 @jit
 def aba_batch_rigid(AB, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD):
     """q̈ (N, n) for a batch of states; BASE (N, BASE_LEN), FEXT (N, n, 6)."""
-    m = arm_model(AB)
-    n = m.parent.shape[0]
-    d = arm_data(np.empty(arm_data_size(n)), n)
-    for k in range(Q.shape[0]):
-        aba_state(m, d, Q[k], QD[k], TAU[k], BASE[k], FEXT[k], use_fext, friction, QDD[k])
+    WS = np.empty(arm_data_size(arm_links(AB)))
+    aba_batch_buffers(AB, WS, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD)

@@ -44,6 +44,10 @@ coordinates, about the link origin, [ω; v]; "pass" is kinematics_nb.kinematics_
     X66, Y66,   (6,6)            the kernels      scratch matrices
     Z66
 
+The one-buffer entry points take AB and WS and build both tuples once, inside a ``kernel``
+(there the views cost nothing; through a ``jit`` function each view is a reference-count pair,
+≈ 1.5 µs for the two tuples): see dynamics/rnea.py, ``rnea_rigid`` and ``rnea_buffers``.
+
 The model buffer AB is ``[n | parent | jtype | RA | pA | RB | pB | S | I | mass | com | armature |
 viscous | coulomb | epsilon]``, each block C-ordered; :func:`pack_arm` builds it (read-only),
 :func:`arm_model` views it. The workspace buffer WS (:func:`arm_data_size` floats) is carved by
@@ -57,9 +61,9 @@ from typing import NamedTuple
 import numpy as np
 
 from hydroarm.errors import InputError
-from hydroarm.jit import jit, kernel
+from hydroarm.jit import kernel, views
 from hydroarm.model.model import PRISMATIC, Model
-from hydroarm.spatial_nb import view2, view3
+from hydroarm.spatial_nb import view1, view2, view3
 
 #: AB[A_N] = n, the number of links
 A_N = 0
@@ -115,19 +119,26 @@ class ArmData(NamedTuple):
 
 
 @kernel
+def arm_links(AB):
+    """n, the number of links of the model buffer AB."""
+    return int(AB[A_N])
+
+
+@kernel
 def arm_model_size(n):
     """Length of the model buffer AB of an n-link arm (float64 elements)."""
     return 1 + A_PER_LINK * n
 
 
-@jit
+@views
 def arm_model(AB):
-    """The ArmModel of views into the flat model buffer AB (see pack_arm)."""
-    n = int(AB[A_N])
+    """The ArmModel of views into the flat model buffer AB (see pack_arm). Inlined into its
+    caller (hydroarm.jit.views); called in a ``kernel`` its views cost no reference counts."""
+    n = arm_links(AB)
     o = 1
-    parent = AB[o : o + n]
+    parent = view1(AB, o, n)
     o += n
-    jtype = AB[o : o + n]
+    jtype = view1(AB, o, n)
     o += n
     RA = view3(AB, o, n, 3, 3)
     o += 9 * n
@@ -141,17 +152,17 @@ def arm_model(AB):
     o += 6 * n
     I = view3(AB, o, n, 6, 6)  # noqa: E741
     o += 36 * n
-    mass = AB[o : o + n]
+    mass = view1(AB, o, n)
     o += n
     com = view2(AB, o, n, 3)
     o += 3 * n
-    armature = AB[o : o + n]
+    armature = view1(AB, o, n)
     o += n
-    viscous = AB[o : o + n]
+    viscous = view1(AB, o, n)
     o += n
-    coulomb = AB[o : o + n]
+    coulomb = view1(AB, o, n)
     o += n
-    epsilon = AB[o : o + n]
+    epsilon = view1(AB, o, n)
     return ArmModel(
         parent, jtype, RA, pA, RB, pB, S, I, mass, com, armature, viscous, coulomb, epsilon
     )
@@ -163,9 +174,10 @@ def arm_data_size(n):
     return D_PER_LINK * n + D_SHARED
 
 
-@jit
+@views
 def arm_data(WS, n):
-    """The ArmData of views into the flat workspace WS (at least arm_data_size(n) floats)."""
+    """The ArmData of views into the flat workspace WS (at least arm_data_size(n) floats).
+    Inlined into its caller, like arm_model."""
     o = 0
     R = view3(WS, o, n, 3, 3)
     o += 9 * n
@@ -193,13 +205,13 @@ def arm_data(WS, n):
     o += 6 * n
     U = view2(WS, o, n, 6)
     o += 6 * n
-    D = WS[o : o + n]
+    D = view1(WS, o, n)
     o += n
-    u = WS[o : o + n]
+    u = view1(WS, o, n)
     o += n
-    x6 = WS[o : o + 6]
+    x6 = view1(WS, o, 6)
     o += 6
-    y6 = WS[o : o + 6]
+    y6 = view1(WS, o, 6)
     o += 6
     X66 = view2(WS, o, 6, 6)
     o += 36
@@ -270,6 +282,7 @@ __all__ = [
     "ArmModel",
     "arm_data",
     "arm_data_size",
+    "arm_links",
     "arm_model",
     "arm_model_size",
     "motion_subspace",

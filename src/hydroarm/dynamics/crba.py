@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_model
+from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_links, arm_model
 from hydroarm.dynamics.kinematics_nb import joint_transform
 from hydroarm.jit import jit, kernel
 from hydroarm.spatial_nb import force_to_parent_add, inertia_to_parent_add
@@ -77,20 +77,31 @@ def crba_core(m, d, q, use_iadd, M):
             lam = int(m.parent[j])
 
 
+@kernel
+def crba_buffers(AB, WS, Q, MM):
+    """crba_core for every configuration k of Q (N, n) into MM (N, n, n), on the model buffer
+    AB and the workspace buffer WS (dynamics/arrays.py)."""
+    m = arm_model(AB)
+    d = arm_data(WS, m.parent.shape[0])
+    for k in range(Q.shape[0]):
+        crba_core(m, d, Q[k], False, MM[k])
+
+
+@kernel
+def crba_one(AB, WS, q, M):
+    """crba_core for one configuration on the buffers AB and WS."""
+    m = arm_model(AB)
+    crba_core(m, arm_data(WS, m.parent.shape[0]), q, False, M)
+
+
 @jit
 def crba(AB, q, M):
     """M (n, n) for one configuration without fluid (AB: dynamics/arrays.py pack_arm; an
     AB packed with a constant added mass gives that mass matrix)."""
-    m = arm_model(AB)
-    n = m.parent.shape[0]
-    crba_core(m, arm_data(np.empty(arm_data_size(n)), n), q, False, M)
+    crba_one(AB, np.empty(arm_data_size(arm_links(AB))), q, M)
 
 
 @jit
 def crba_batch(AB, Q, MM):
     """M (N, n, n) for a batch of configurations (N, n)."""
-    m = arm_model(AB)
-    n = m.parent.shape[0]
-    d = arm_data(np.empty(arm_data_size(n)), n)
-    for k in range(Q.shape[0]):
-        crba_core(m, d, Q[k], False, MM[k])
+    crba_buffers(AB, np.empty(arm_data_size(arm_links(AB))), Q, MM)

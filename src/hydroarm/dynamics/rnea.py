@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_model
+from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_links, arm_model
 from hydroarm.dynamics.kinematics_nb import kinematics_pass
 from hydroarm.jit import jit, kernel
 from hydroarm.spatial_nb import crf_mul_add, force_to_parent_add
@@ -103,22 +103,34 @@ def rnea_state(m, d, q, qd, qdd, base, fext, use_fext, friction, tau):
     rnea_forces(m, d, qd, qdd, use_fext, False, friction, tau)
 
 
+@kernel
+def rnea_buffers(AB, WS, q, qd, qdd, base, fext, use_fext, friction, tau):
+    """rnea_state on the model buffer AB and the workspace buffer WS (dynamics/arrays.py),
+    their views built here, without reference counts."""
+    m = arm_model(AB)
+    rnea_state(m, arm_data(WS, m.parent.shape[0]), q, qd, qdd, base, fext, use_fext, friction, tau)
+
+
 @jit
 def rnea_rigid(AB, q, qd, qdd, base, fext, use_fext, friction, tau):
     """τ (n,) for one state without fluid; AB the packed arm (dynamics/arrays.py pack_arm),
     base a base row (hydroarm.base_row), fext (n, 6) external wrenches on the links (link
     coords, about the origin; read if ``use_fext``). One scratch allocation."""
+    WS = np.empty(arm_data_size(arm_links(AB)))
+    rnea_buffers(AB, WS, q, qd, qdd, base, fext, use_fext, friction, tau)
+
+
+@kernel
+def rnea_batch_buffers(AB, WS, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU):
+    """rnea_state for every state k of a batch (row k of each argument)."""
     m = arm_model(AB)
-    n = m.parent.shape[0]
-    d = arm_data(np.empty(arm_data_size(n)), n)
-    rnea_state(m, d, q, qd, qdd, base, fext, use_fext, friction, tau)
+    d = arm_data(WS, m.parent.shape[0])
+    for k in range(Q.shape[0]):
+        rnea_state(m, d, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k])
 
 
 @jit
 def rnea_batch_rigid(AB, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU):
     """τ (N, n) for a batch of states; BASE (N, BASE_LEN), FEXT (N, n, 6)."""
-    m = arm_model(AB)
-    n = m.parent.shape[0]
-    d = arm_data(np.empty(arm_data_size(n)), n)
-    for k in range(Q.shape[0]):
-        rnea_state(m, d, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k])
+    WS = np.empty(arm_data_size(arm_links(AB)))
+    rnea_batch_buffers(AB, WS, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU)
