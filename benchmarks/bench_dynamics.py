@@ -3,10 +3,10 @@
 Run: ``python benchmarks/bench_dynamics.py``. Arms: the seed arm and random standard-DH
 revolute chains of 6, 12 and 30 joints. Reported, as µs and as ratios hydroarm / Pinocchio:
 
-- the rigid-body kernel entry points per call (rnea_rigid, crba, aba_rigid: pre-packed
-  arrays, no validation; the compiled overload resolved once, common.resolved) against
-  pin.rnea, pin.crba, pin.aba called from Python (targets: ≤ 3×), and the same through
-  Numba's dispatcher;
+- the rigid-body kernel entry points per call (rnea_rigid, crba, aba_rigid: the arm packed
+  once, dynamics/arrays.py pack_arm, no validation; the compiled overload resolved once,
+  common.resolved) against pin.rnea, pin.crba, pin.aba called from Python (targets: ≤ 3×),
+  and the same through Numba's dispatcher;
 - batched inverse dynamics, N = 1000 states, per sample against pin.rnea per call (≤ 1.6×);
 - the public functions (validation and allocation on top) per call;
 - the paper's Lagrange formulation per call, to show its growth with n beside RNEA's.
@@ -18,12 +18,11 @@ import numpy as np
 
 import hydroarm
 from common import per_call, pinocchio_model, report, resolved
-from hydroarm.base_row import BASE_LEN
-from hydroarm.dynamics.aba import aba, aba_batch, aba_rigid
+from hydroarm.base_row import B_G, BASE_LEN
+from hydroarm.dynamics.aba import aba_batch_rigid, aba_rigid
+from hydroarm.dynamics.arrays import pack_arm
 from hydroarm.dynamics.crba import crba
-from hydroarm.dynamics.packing import kernel_rows
-from hydroarm.dynamics.rnea import rnea, rnea_batch, rnea_rigid
-from hydroarm.hydro.packing import hydro_arrays
+from hydroarm.dynamics.rnea import rnea_batch_rigid, rnea_rigid
 from hydroarm.model.random import random_model
 
 N_BATCH = 1000
@@ -44,10 +43,9 @@ def main() -> None:
         rng = np.random.default_rng(0)
         q, qd, qdd = rng.uniform(-1, 1, (3, n))
         Q, QD, QDD = rng.uniform(-1, 1, (3, N_BATCH, n))
-        rows = kernel_rows(arm)
-        hyd = hydro_arrays(arm, None)
+        rows = pack_arm(arm)
         base = np.zeros(BASE_LEN)
-        base[12:15] = [0.0, 0.0, -9.81]
+        base[B_G : B_G + 3] = [0.0, 0.0, -9.81]
         fext = np.zeros((n, 6))
         tau, M, a = np.empty(n), np.empty((n, n)), np.empty(n)
         BASE = np.tile(base, (N_BATCH, 1))
@@ -55,12 +53,12 @@ def main() -> None:
         TAU = np.empty((N_BATCH, n))
         pm, pd = pinocchio_model(arm)
         # same numbers first
-        rnea(rows, q, qd, qdd, base, fext, False, False, hyd, tau)
+        rnea_rigid(rows, q, qd, qdd, base, fext, False, False, tau)
         assert np.allclose(tau, pin.rnea(pm, pd, q, qd, qdd), atol=1e-9 * max(1, abs(tau).max()))
-        aba(rows, q, qd, tau, base, fext, False, False, hyd, a)
+        aba_rigid(rows, q, qd, tau, base, fext, False, False, a)
         crba(rows, q, M)
-        rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, hyd, TAU)
-        aba_batch(rows, Q, QD, TAU, BASE, FEXT, False, False, hyd, np.empty((N_BATCH, n)))
+        rnea_batch_rigid(rows, Q, QD, QDD, BASE, FEXT, False, False, TAU)
+        aba_batch_rigid(rows, Q, QD, TAU, BASE, FEXT, False, False, np.empty((N_BATCH, n)))
 
         rnea_args = (rows, q, qd, qdd, base, fext, False, False, tau)
         aba_args = (rows, q, qd, tau, base, fext, False, False, a)
@@ -83,7 +81,7 @@ def main() -> None:
         )
         t_batch = (
             per_call(
-                lambda: rnea_batch(rows, Q, QD, QDD, BASE, FEXT, False, False, hyd, TAU),
+                lambda: rnea_batch_rigid(rows, Q, QD, QDD, BASE, FEXT, False, False, TAU),
                 min_time=0.5,
             )
             / N_BATCH
