@@ -25,10 +25,10 @@ import numpy as np
 from hydroarm.dynamics.aba import aba_core, aba_views, aba_workspace_size
 from hydroarm.dynamics.packing import NCOL
 from hydroarm.dynamics.rnea import rnea_core, rnea_views, rnea_workspace_size
-from hydroarm.dynamics.spatial_nb import view2
 from hydroarm.errors import InputError
 from hydroarm.hydro.packing import ENV_LEN, LH_LEN, SH_LEN, hydro_arrays, hydro_rows
 from hydroarm.jit import jit
+from hydroarm.spatial_nb import view2
 
 HEADER = 8
 VERSION = 1.0
