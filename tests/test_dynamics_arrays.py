@@ -428,3 +428,18 @@ def test_entry_points_free_their_workspace():
         aba_rigid(AB, q, qd, tau, base, fext, False, False, qdd)
         crba(AB, q, M)
     assert _rss_bytes() - before < 20e6
+
+
+def test_docs_worked_example():
+    """docs/dynamics.md, "The kernels": the rigid entry points on the seed arm."""
+    AB = pack_arm(SEED)
+    base = _base()
+    q, qd, qdd = np.array([0.3, -0.7, 0.5]), np.array([0.5, -0.4, 0.8]), np.array([0.2, 0.1, -0.3])
+    tau, M, a, fext = np.empty(3), np.empty((3, 3)), np.empty(3), np.zeros((3, 6))
+    rnea_rigid(AB, q, qd, qdd, base, fext, False, True, tau)
+    np.testing.assert_allclose(tau, [0.131257, 9.418316, 2.828685], rtol=0, atol=5e-7)
+    crba(AB, q, M)
+    M_doc = [[0.426229, 0, 0], [0, 0.587736, 0.168896], [0, 0.168896, 0.070607]]
+    np.testing.assert_allclose(M, M_doc, rtol=0, atol=5e-7)
+    aba_rigid(AB, q, qd, np.array([1.0, 5.0, 2.0]), base, fext, False, True, a)
+    np.testing.assert_allclose(a, [2.238206, -13.159125, 19.680084], rtol=0, atol=5e-6)
