@@ -149,25 +149,25 @@ def sample_times(t, N: int) -> np.ndarray:
 def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
     """(N, BASE_LEN) per sample: [v0 (6) | a0 (6) | gravity (3) | current (3) | current's
     world-frame rate (3)], the vectors in vehicle coordinates, then the vehicle's world pose
-    R (9) | p (3) and the time (see dynamics/rnea.py)."""
-    from hydroarm.base_row import B_PV, B_RV, B_T, BASE_LEN
+    R (9) | p (3) and the time (hydroarm/base_row.py)."""
+    from hydroarm.base_row import B_A0, B_G, B_PV, B_RV, B_T, B_U, B_UD, B_V0, BASE_LEN
 
     gravity = gravity_of(env)
     current = env is not None and env.density > 0 and env.has_current
     out = np.empty((N, BASE_LEN))
     if isinstance(base, FixedBase) and isinstance(t, float | int) and math.isfinite(t):
         Rt = base.pose[:3, :3].T
-        out[:, :12] = 0.0
-        out[:, 12:15] = Rt @ gravity
+        out[:, B_V0 : B_A0 + 6] = 0.0
+        out[:, B_G : B_G + 3] = Rt @ gravity
         if current:
             if env.current_schedule is None:
-                out[:, 15:18] = Rt @ env.current
-                out[:, 18:21] = 0.0
+                out[:, B_U : B_U + 3] = Rt @ env.current
+                out[:, B_UD : B_UD + 3] = 0.0
             else:
-                out[:, 15:18] = Rt @ env.current_velocity(t)
-                out[:, 18:21] = Rt @ env.current_acceleration(t)
+                out[:, B_U : B_U + 3] = Rt @ env.current_velocity(t)
+                out[:, B_UD : B_UD + 3] = Rt @ env.current_acceleration(t)
         else:
-            out[:, 15:21] = 0.0
+            out[:, B_U : B_UD + 3] = 0.0
         out[:, B_RV : B_RV + 9] = base.pose[:3, :3].ravel()
         out[:, B_PV : B_PV + 3] = base.pose[:3, 3]
         out[:, B_T] = float(t)
@@ -184,21 +184,21 @@ def base_array(base: BaseMotion, t, N: int, env) -> np.ndarray:
     if not base.moving:
         pose = base.state(0.0).pose
         Rt = pose[:3, :3].T
-        out[:, :12] = 0.0
-        out[:, 12:15] = Rt @ gravity
-        out[:, 15:18] = U @ Rt.T
-        out[:, 18:21] = Ud @ Rt.T
+        out[:, B_V0 : B_A0 + 6] = 0.0
+        out[:, B_G : B_G + 3] = Rt @ gravity
+        out[:, B_U : B_U + 3] = U @ Rt.T
+        out[:, B_UD : B_UD + 3] = Ud @ Rt.T
         out[:, B_RV : B_RV + 9] = pose[:3, :3].ravel()
         out[:, B_PV : B_PV + 3] = pose[:3, 3]
         return out
     for k in range(N):
         st = base.state(float(ts[k]))
         Rt = st.pose[:3, :3].T
-        out[k, :6] = st.velocity
-        out[k, 6:12] = st.acceleration
-        out[k, 12:15] = Rt @ gravity
-        out[k, 15:18] = Rt @ U[k]
-        out[k, 18:21] = Rt @ Ud[k]
+        out[k, B_V0 : B_V0 + 6] = st.velocity
+        out[k, B_A0 : B_A0 + 6] = st.acceleration
+        out[k, B_G : B_G + 3] = Rt @ gravity
+        out[k, B_U : B_U + 3] = Rt @ U[k]
+        out[k, B_UD : B_UD + 3] = Rt @ Ud[k]
         out[k, B_RV : B_RV + 9] = st.pose[:3, :3].ravel()
         out[k, B_PV : B_PV + 3] = st.pose[:3, 3]
     return out
