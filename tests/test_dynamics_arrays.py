@@ -336,6 +336,12 @@ def test_workspace_keeps_every_links_motion_and_wrench():
         # the velocity-product term v ×m S q̇, angular part ω × S_ω q̇
         S_w = arm_model(AB).S[i][:3]
         np.testing.assert_allclose(d.c[i][:3], np.cross(d.v[i][:3], S_w) * qd[i], atol=1e-12)
+    # ABA's pass 3 leaves the same link accelerations in the workspace
+    a_rnea = d.a.copy()
+    d.a[:] = np.nan
+    qdd_out = np.empty(n)
+    _aba_ws(AB, WS, q, qd, tau, _base(), False, False, False, qdd_out)
+    np.testing.assert_allclose(d.a, a_rnea, rtol=0, atol=1e-9)
     R0 = np.eye(3)
     for i in range(n):
         R0 = R0 @ d.R[i]
