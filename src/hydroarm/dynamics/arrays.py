@@ -63,7 +63,7 @@ import numpy as np
 from hydroarm.errors import InputError
 from hydroarm.jit import kernel, views
 from hydroarm.model.model import PRISMATIC, Model
-from hydroarm.spatial_nb import view1, view2, view3
+from hydroarm.spatial_nb import carve
 
 #: AB[A_N] = n, the number of links
 A_N = 0
@@ -133,36 +133,37 @@ def arm_model_size(n):
 @views
 def arm_model(AB):
     """The ArmModel of views into the flat model buffer AB (see pack_arm). Inlined into its
-    caller (hydroarm.jit.views); called in a ``kernel`` its views cost no reference counts."""
-    n = arm_links(AB)
+    caller (hydroarm.jit.views); called in a ``kernel`` its views cost no reference counts.
+    ``arm_model.py_func`` runs in Python (NumPy views; what pack_arm fills)."""
+    n = int(AB[A_N])
     o = 1
-    parent = view1(AB, o, n)
+    parent = carve(AB, o, (n,))
     o += n
-    jtype = view1(AB, o, n)
+    jtype = carve(AB, o, (n,))
     o += n
-    RA = view3(AB, o, n, 3, 3)
+    RA = carve(AB, o, (n, 3, 3))
     o += 9 * n
-    pA = view2(AB, o, n, 3)
+    pA = carve(AB, o, (n, 3))
     o += 3 * n
-    RB = view3(AB, o, n, 3, 3)
+    RB = carve(AB, o, (n, 3, 3))
     o += 9 * n
-    pB = view2(AB, o, n, 3)
+    pB = carve(AB, o, (n, 3))
     o += 3 * n
-    S = view2(AB, o, n, 6)
+    S = carve(AB, o, (n, 6))
     o += 6 * n
-    I = view3(AB, o, n, 6, 6)  # noqa: E741
+    I = carve(AB, o, (n, 6, 6))  # noqa: E741
     o += 36 * n
-    mass = view1(AB, o, n)
+    mass = carve(AB, o, (n,))
     o += n
-    com = view2(AB, o, n, 3)
+    com = carve(AB, o, (n, 3))
     o += 3 * n
-    armature = view1(AB, o, n)
+    armature = carve(AB, o, (n,))
     o += n
-    viscous = view1(AB, o, n)
+    viscous = carve(AB, o, (n,))
     o += n
-    coulomb = view1(AB, o, n)
+    coulomb = carve(AB, o, (n,))
     o += n
-    epsilon = view1(AB, o, n)
+    epsilon = carve(AB, o, (n,))
     return ArmModel(
         parent, jtype, RA, pA, RB, pB, S, I, mass, com, armature, viscous, coulomb, epsilon
     )
@@ -179,45 +180,45 @@ def arm_data(WS, n):
     """The ArmData of views into the flat workspace WS (at least arm_data_size(n) floats).
     Inlined into its caller, like arm_model."""
     o = 0
-    R = view3(WS, o, n, 3, 3)
+    R = carve(WS, o, (n, 3, 3))
     o += 9 * n
-    p = view2(WS, o, n, 3)
+    p = carve(WS, o, (n, 3))
     o += 3 * n
-    v = view2(WS, o, n, 6)
+    v = carve(WS, o, (n, 6))
     o += 6 * n
-    a = view2(WS, o, n, 6)
+    a = carve(WS, o, (n, 6))
     o += 6 * n
-    c = view2(WS, o, n, 6)
+    c = carve(WS, o, (n, 6))
     o += 6 * n
-    g = view2(WS, o, n, 3)
+    g = carve(WS, o, (n, 3))
     o += 3 * n
-    f = view2(WS, o, n, 6)
+    f = carve(WS, o, (n, 6))
     o += 6 * n
-    fext = view2(WS, o, n, 6)
+    fext = carve(WS, o, (n, 6))
     o += 6 * n
-    Iadd = view3(WS, o, n, 6, 6)
+    Iadd = carve(WS, o, (n, 6, 6))
     o += 36 * n
-    IC = view3(WS, o, n, 6, 6)
+    IC = carve(WS, o, (n, 6, 6))
     o += 36 * n
-    IA = view3(WS, o, n, 6, 6)
+    IA = carve(WS, o, (n, 6, 6))
     o += 36 * n
-    pA = view2(WS, o, n, 6)
+    pA = carve(WS, o, (n, 6))
     o += 6 * n
-    U = view2(WS, o, n, 6)
+    U = carve(WS, o, (n, 6))
     o += 6 * n
-    D = view1(WS, o, n)
+    D = carve(WS, o, (n,))
     o += n
-    u = view1(WS, o, n)
+    u = carve(WS, o, (n,))
     o += n
-    x6 = view1(WS, o, 6)
+    x6 = carve(WS, o, (6,))
     o += 6
-    y6 = view1(WS, o, 6)
+    y6 = carve(WS, o, (6,))
     o += 6
-    X66 = view2(WS, o, 6, 6)
+    X66 = carve(WS, o, (6, 6))
     o += 36
-    Y66 = view2(WS, o, 6, 6)
+    Y66 = carve(WS, o, (6, 6))
     o += 36
-    Z66 = view2(WS, o, 6, 6)
+    Z66 = carve(WS, o, (6, 6))
     return ArmData(R, p, v, a, c, g, f, fext, Iadd, IC, IA, pA, U, D, u, x6, y6, X66, Y66, Z66)
 
 
@@ -236,9 +237,9 @@ def motion_subspace(joint_type: int, B: np.ndarray) -> np.ndarray:
 def _pack_arm(model: Model, I_extra: np.ndarray | None) -> np.ndarray:
     P = model.packed
     n = P.n
-    AB = np.zeros(arm_model_size(n))
+    AB = np.zeros(arm_model_size.py_func(n))
     AB[A_N] = n
-    m = arm_model(AB)
+    m = arm_model.py_func(AB)  # in Python: no compilation at packing time
     for i in range(n):
         root = i == 0  # a chain: joint i hangs from link i - 1, the first from the mounting frame
         m.parent[i] = -1.0 if root else float(i - 1)
