@@ -336,6 +336,12 @@ def test_workspace_keeps_every_links_motion_and_wrench():
         # the velocity-product term v ×m S q̇, angular part ω × S_ω q̇
         S_w = arm_model(AB).S[i][:3]
         np.testing.assert_allclose(d.c[i][:3], np.cross(d.v[i][:3], S_w) * qd[i], atol=1e-12)
+    # ABA's pass 3 leaves the same link accelerations in the workspace
+    a_rnea = d.a.copy()
+    d.a[:] = np.nan
+    qdd_out = np.empty(n)
+    _aba_ws(AB, WS, q, qd, tau, _base(), False, False, False, qdd_out)
+    np.testing.assert_allclose(d.a, a_rnea, rtol=0, atol=1e-9)
     R0 = np.eye(3)
     for i in range(n):
         R0 = R0 @ d.R[i]
@@ -403,3 +409,43 @@ def test_parent_indices_are_honoured():
     a_add = np.empty(n)
     _aba_ws(AB, WS, q, qd, t_add, base, True, True, True, a_add)
     np.testing.assert_allclose(a_add, qdd, rtol=0, atol=1e-9)
+
+
+def _rss_bytes() -> int:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096
+
+
+@pytest.mark.skipif(not __import__("os").path.exists("/proc/self/statm"), reason="needs /proc")
+def test_entry_points_free_their_workspace():
+    """The views of the one-buffer entry points are built without reference counts (in a
+    kernel): the workspace each call allocates must still be freed (a leak would keep
+    2000 × 40 kB here)."""
+    arm = random_model(30, seed=30, convention="dh", prismatic=0.0)
+    AB = pack_arm(arm)
+    q, qd, qdd = _state(30, 0)
+    tau, M, base, fext = np.empty(30), np.empty((30, 30)), _base(), np.zeros((30, 6))
+    rnea_rigid(AB, q, qd, qdd, base, fext, False, False, tau)
+    aba_rigid(AB, q, qd, tau, base, fext, False, False, qdd)
+    crba(AB, q, M)
+    before = _rss_bytes()
+    for _ in range(2000):
+        rnea_rigid(AB, q, qd, qdd, base, fext, False, False, tau)
+        aba_rigid(AB, q, qd, tau, base, fext, False, False, qdd)
+        crba(AB, q, M)
+    assert _rss_bytes() - before < 20e6
+
+
+def test_docs_worked_example():
+    """docs/dynamics.md, "The kernels": the rigid entry points on the seed arm."""
+    AB = pack_arm(SEED)
+    base = _base()
+    q, qd, qdd = np.array([0.3, -0.7, 0.5]), np.array([0.5, -0.4, 0.8]), np.array([0.2, 0.1, -0.3])
+    tau, M, a, fext = np.empty(3), np.empty((3, 3)), np.empty(3), np.zeros((3, 6))
+    rnea_rigid(AB, q, qd, qdd, base, fext, False, True, tau)
+    np.testing.assert_allclose(tau, [0.131257, 9.418316, 2.828685], rtol=0, atol=5e-7)
+    crba(AB, q, M)
+    M_doc = [[0.426229, 0, 0], [0, 0.587736, 0.168896], [0, 0.168896, 0.070607]]
+    np.testing.assert_allclose(M, M_doc, rtol=0, atol=5e-7)
+    aba_rigid(AB, q, qd, np.array([1.0, 5.0, 2.0]), base, fext, False, True, a)
+    np.testing.assert_allclose(a, [2.238206, -13.159125, 19.680084], rtol=0, atol=5e-6)

@@ -30,8 +30,8 @@ from hydroarm.base_row import B_PV, B_RV, B_T, B_U, B_UD, B_VEC_LEN
 from hydroarm.hydro.field_nb import field_link_wrench, link_wet_added_mass
 from hydroarm.hydro.packing import E_FIELD, E_ON
 from hydroarm.hydro.wrench_nb import FL_G, FL_LEN, FL_U, FL_UD, FL_V, fluid_wrenches
-from hydroarm.jit import jit, kernel
-from hydroarm.spatial_nb import rotate_to_child, view2, view3, world_pose_step
+from hydroarm.jit import kernel, views
+from hydroarm.spatial_nb import carve, rotate_to_child, world_pose_step
 
 #: floats of the adapter's scratch per link (FLS, RW, PW) and shared (W6, fh)
 SCRATCH_PER_LINK = FL_LEN + 9 + 3
@@ -44,19 +44,19 @@ def adapter_scratch_size(n):
     return SCRATCH_PER_LINK * n + SCRATCH_SHARED
 
 
-@jit
-def adapter_scratch(buf, n):
-    """(FLS, RW, PW, W6, fh): the adapter's scratch as views into ``buf``."""
-    o = 0
-    FLS = view2(buf, o, n, FL_LEN)
+@views
+def adapter_scratch(buf, o, n):
+    """(FLS, RW, PW, W6, fh): the adapter's scratch as views into ``buf`` from offset ``o``
+    (inlined into its caller: in a kernel, the views cost no reference counts)."""
+    FLS = carve(buf, o, (n, FL_LEN))
     o += FL_LEN * n
-    RW = view3(buf, o, n, 3, 3)
+    RW = carve(buf, o, (n, 3, 3))
     o += 9 * n
-    PW = view2(buf, o, n, 3)
+    PW = carve(buf, o, (n, 3))
     o += 3 * n
-    W6 = view2(buf, o, 6, 6)
+    W6 = carve(buf, o, (6, 6))
     o += 36
-    fh = buf[o : o + 6]
+    fh = carve(buf, o, (6,))
     return FLS, RW, PW, W6, fh
 
 

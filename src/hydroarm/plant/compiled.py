@@ -13,8 +13,10 @@ inertias (the arm buffer AB packed with I_extra = M_A, plant/api.py ``arm_buffer
 algorithms know nothing of water.
 
 Entry points (``jit``) take the arm buffer AB, the packed fluid ``hyd`` (hydro/packing.py) and
-the states; each builds the named tuples once (m = arm_model(AB), the fluid with its scratch,
-d = arm_data(WS, n)) and loops over the samples with one workspace. The per-state kernels
+the states; each allocates one flat workspace WS and hands the buffers to a ``kernel``
+(``*_buffers``) that builds the named tuples once (m = arm_model(AB), the fluid with its
+scratch and d = arm_data(WS, n): inlined views, no reference counts) and loops over the samples
+with that one workspace. The per-state kernels
 (``inverse_state``, ``forward_state``) serve the handle, the one-buffer entries
 (plant/packed.py) and the stepping loop (sim/loop_nb.py).
 """
@@ -24,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from hydroarm.dynamics.aba import aba_passes
-from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_model
+from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_links, arm_model
 from hydroarm.dynamics.crba import crba_core
 from hydroarm.dynamics.kinematics_nb import joint_transform, kinematics_pass
 from hydroarm.dynamics.rnea import rnea_forces
@@ -35,7 +37,7 @@ from hydroarm.hydro.stage_adapter_nb import (
     fluid_on,
     fluid_stage,
 )
-from hydroarm.jit import jit, kernel
+from hydroarm.jit import jit, kernel, views
 
 
 @kernel
@@ -45,13 +47,12 @@ def workspace_size(n):
     return arm_data_size(n) + adapter_scratch_size(n)
 
 
-@jit
+@views
 def plant_workspace(hyd, WS, n):
     """(fl, d): the fluid (``hyd`` and its scratch) and the ArmData, views into the flat
-    workspace WS (``workspace_size(n)`` floats)."""
+    workspace WS (``workspace_size(n)`` floats); inlined into its caller (hydroarm.jit.views)."""
     d = arm_data(WS, n)
-    k = arm_data_size(n)
-    fl = (hyd, adapter_scratch(WS[k : k + adapter_scratch_size(n)], n))
+    fl = (hyd, adapter_scratch(WS, arm_data_size(n), n))
     return fl, d
 
 
@@ -95,43 +96,73 @@ def wet_inertia_state(m, fl, d, q, base):
     return fluid_inertia(fl, m.parent, base, d.R, d.p, d.Iadd)
 
 
+@kernel
+def rnea_buffers(AB, hyd, WS, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU):
+    """inverse_state for every state k of a batch (row k of each argument)."""
+    m = arm_model(AB)
+    fl, d = plant_workspace(hyd, WS, m.parent.shape[0])
+    for k in range(Q.shape[0]):
+        inverse_state(m, fl, d, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k])
+
+
+@kernel
+def aba_buffers(AB, hyd, WS, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD):
+    """forward_state for every state k of a batch."""
+    m = arm_model(AB)
+    fl, d = plant_workspace(hyd, WS, m.parent.shape[0])
+    for k in range(Q.shape[0]):
+        forward_state(m, fl, d, Q[k], QD[k], TAU[k], BASE[k], FEXT[k], use_fext, friction, QDD[k])
+
+
 @jit
 def rnea(AB, hyd, q, qd, qdd, base, fext, use_fext, friction, tau):
     """τ (n,) for one state (base a base row, hydroarm.base_row; fext (n, 6), read if
     ``use_fext``)."""
-    m = arm_model(AB)
-    n = m.parent.shape[0]
-    fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
-    inverse_state(m, fl, d, q, qd, qdd, base, fext, use_fext, friction, tau)
+    WS = np.empty(workspace_size(arm_links(AB)))
+    rnea_buffers(AB, hyd, WS, q[None], qd[None], qdd[None], base[None], fext[None], use_fext,
+                 friction, tau[None])  # fmt: skip
 
 
 @jit
 def aba(AB, hyd, q, qd, tau, base, fext, use_fext, friction, qdd):
     """q̈ (n,) for one state."""
-    m = arm_model(AB)
-    n = m.parent.shape[0]
-    fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
-    forward_state(m, fl, d, q, qd, tau, base, fext, use_fext, friction, qdd)
+    WS = np.empty(workspace_size(arm_links(AB)))
+    aba_buffers(AB, hyd, WS, q[None], qd[None], tau[None], base[None], fext[None], use_fext,
+                friction, qdd[None])  # fmt: skip
 
 
 @jit
 def rnea_batch(AB, hyd, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU):
     """τ (N, n) for a batch of states; BASE (N, BASE_LEN), FEXT (N, n, 6)."""
-    m = arm_model(AB)
-    N, n = Q.shape
-    fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
-    for k in range(N):
-        inverse_state(m, fl, d, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k])
+    WS = np.empty(workspace_size(arm_links(AB)))
+    rnea_buffers(AB, hyd, WS, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU)
 
 
 @jit
 def aba_batch(AB, hyd, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD):
     """q̈ (N, n) for a batch of states."""
+    WS = np.empty(workspace_size(arm_links(AB)))
+    aba_buffers(AB, hyd, WS, Q, QD, TAU, BASE, FEXT, use_fext, friction, QDD)
+
+
+@kernel
+def details_buffers(AB, hyd, WS, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU, F, Rs, ps, V, A):
+    """inverse_state per sample, then what the workspace keeps of its one pass
+    (rnea_details_batch)."""
     m = arm_model(AB)
-    N, n = Q.shape
-    fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
-    for k in range(N):
-        forward_state(m, fl, d, Q[k], QD[k], TAU[k], BASE[k], FEXT[k], use_fext, friction, QDD[k])
+    n = m.parent.shape[0]
+    fl, d = plant_workspace(hyd, WS, n)
+    for k in range(Q.shape[0]):
+        inverse_state(m, fl, d, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k])
+        for i in range(n):
+            for c in range(6):
+                F[k, i, c] = d.f[i, c]
+                V[k, i, c] = d.v[i, c]
+                A[k, i, c] = d.a[i, c]
+            for r in range(3):
+                ps[k, i, r] = d.p[i, r]
+                for c in range(3):
+                    Rs[k, i, r, c] = d.R[i, r, c]
 
 
 @jit
@@ -139,16 +170,18 @@ def rnea_details_batch(AB, hyd, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU,
     """rnea_batch and, per sample, what the workspace keeps of its one pass: the joint
     wrenches F (N, n, 6), link transforms Rs (N, n, 3, 3), ps (N, n, 3), link velocities V and
     accelerations A (N, n, 6), link coordinates."""
+    WS = np.empty(workspace_size(arm_links(AB)))
+    details_buffers(AB, hyd, WS, Q, QD, QDD, BASE, FEXT, use_fext, friction, TAU, F, Rs, ps, V, A)
+
+
+@kernel
+def crba_wet_buffers(AB, hyd, WS, Q, BASE, MM):
+    """M per configuration, the wetted added mass included when it varies (crba_batch)."""
     m = arm_model(AB)
-    N, n = Q.shape
-    fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
-    for k in range(N):
-        inverse_state(m, fl, d, Q[k], QD[k], QDD[k], BASE[k], FEXT[k], use_fext, friction, TAU[k])
-        F[k] = d.f
-        Rs[k] = d.R
-        ps[k] = d.p
-        V[k] = d.v
-        A[k] = d.a
+    fl, d = plant_workspace(hyd, WS, m.parent.shape[0])
+    for k in range(Q.shape[0]):
+        wet = wet_inertia_state(m, fl, d, Q[k], BASE[k])
+        crba_core(m, d, Q[k], wet, MM[k])
 
 
 @jit
@@ -156,23 +189,27 @@ def crba_batch(AB, hyd, Q, BASE, MM):
     """M (N, n, n) per configuration, the wetted added mass included when it varies with the
     state (BASE (N, BASE_LEN) then places the arm against the surface); otherwise the arm's
     inertias (AB) hold the added mass and BASE is not read."""
+    WS = np.empty(workspace_size(arm_links(AB)))
+    crba_wet_buffers(AB, hyd, WS, Q, BASE, MM)
+
+
+@kernel
+def wet_added_mass_buffers(AB, hyd, WS, Q, BASE, DM):
+    """DM[k] per configuration (wet_added_mass_batch)."""
     m = arm_model(AB)
-    N, n = Q.shape
-    fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
-    for k in range(N):
+    n = m.parent.shape[0]
+    fl, d = plant_workspace(hyd, WS, n)
+    for k in range(Q.shape[0]):
         wet = wet_inertia_state(m, fl, d, Q[k], BASE[k])
-        crba_core(m, d, Q[k], wet, MM[k])
+        for i in range(n):
+            for r in range(6):
+                for c in range(6):
+                    DM[k, i, r, c] = d.Iadd[i, r, c] if wet else 0.0
 
 
 @jit
 def wet_added_mass_batch(AB, hyd, Q, BASE, DM):
     """DM (N, n, 6, 6): every link's wetted added mass per configuration (zero where the
     added mass does not vary with the state)."""
-    m = arm_model(AB)
-    N, n = Q.shape
-    fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
-    for k in range(N):
-        if wet_inertia_state(m, fl, d, Q[k], BASE[k]):
-            DM[k] = d.Iadd
-        else:
-            DM[k] = 0.0
+    WS = np.empty(workspace_size(arm_links(AB)))
+    wet_added_mass_buffers(AB, hyd, WS, Q, BASE, DM)

@@ -54,7 +54,7 @@ from hydroarm.plant.compiled import (
     rnea_batch,
     workspace_size,
 )
-from hydroarm.plant.packed import pack_model, unpack
+from hydroarm.plant.packed import pack_model, packed_links, packed_segments, unpack
 
 #: status bits of the fast-path kernels (BAD_INPUT: a wrong length or a non-finite entry,
 #: nothing computed)
@@ -104,46 +104,47 @@ def base_at(base, t, out):
     out[B_T] = t
 
 
+@kernel
+def one_state_buffers(MB, WS, remax, b, limits, q, qd, x, base, t, friction, out, inverse):
+    """inverse_one's and forward_one's compiled body on their buffers (WS the workspace, remax
+    a fresh REMAX, b the base row's scratch): the checks, then τ = RNEA (``inverse``) or
+    q̈ = ABA of (q, q̇, x) into ``out``; returns the status bits."""
+    AB, hyd, _ = unpack(MB)
+    m = arm_model(AB)
+    n = m.parent.shape[0]
+    if not (same_length(n, q, qd, x, out) and math.isfinite(t)):
+        return BAD_INPUT
+    if not (all_finite(q) and all_finite(qd) and all_finite(x)):
+        return BAD_INPUT
+    base_at(base, t, b)
+    h = (hyd[0], hyd[1], hyd[2], hyd[3], hyd[4], hyd[5], remax, hyd[7])
+    fl, d = plant_workspace(h, WS, n)
+    # fext (d.f here) is never read: use_fext is False
+    if inverse:
+        inverse_state(m, fl, d, q, qd, x, b, d.f, False, friction, out)
+    else:
+        forward_state(m, fl, d, q, qd, x, b, d.f, False, friction, out)
+    return prepared_status(out, remax, limits)
+
+
 @jit
 def inverse_one(MB, limits, q, qd, qdd, base, t, friction, tau):
     """τ (n,) for one state on the packed buffer MB (plant/packed.py; its friction flag is
     ignored for ``friction``), the base row ``base`` at time ``t``; returns the status bits
     (BAD_INPUT: nothing computed)."""
-    AB, hyd, _ = unpack(MB)
-    m = arm_model(AB)
-    n = m.parent.shape[0]
-    if not (same_length(n, q, qd, qdd, tau) and math.isfinite(t)):
-        return BAD_INPUT
-    if not (all_finite(q) and all_finite(qd) and all_finite(qdd)):
-        return BAD_INPUT
-    remax = np.zeros(hyd[6].shape[0])
+    WS = np.empty(workspace_size(packed_links(MB)))
+    remax = np.zeros(packed_segments(MB))
     b = np.empty(BASE_LEN)
-    base_at(base, t, b)
-    h = (hyd[0], hyd[1], hyd[2], hyd[3], hyd[4], hyd[5], remax, hyd[7])
-    fl, d = plant_workspace(h, np.empty(workspace_size(n)), n)
-    # fext (d.f here) is never read: use_fext is False
-    inverse_state(m, fl, d, q, qd, qdd, b, d.f, False, friction, tau)
-    return prepared_status(tau, remax, limits)
+    return one_state_buffers(MB, WS, remax, b, limits, q, qd, qdd, base, t, friction, tau, True)
 
 
 @jit
 def forward_one(MB, limits, q, qd, tau, base, t, friction, qdd):
     """q̈ (n,) for one state on MB, as inverse_one; returns the status bits."""
-    AB, hyd, _ = unpack(MB)
-    m = arm_model(AB)
-    n = m.parent.shape[0]
-    if not (same_length(n, q, qd, tau, qdd) and math.isfinite(t)):
-        return BAD_INPUT
-    if not (all_finite(q) and all_finite(qd) and all_finite(tau)):
-        return BAD_INPUT
-    remax = np.zeros(hyd[6].shape[0])
+    WS = np.empty(workspace_size(packed_links(MB)))
+    remax = np.zeros(packed_segments(MB))
     b = np.empty(BASE_LEN)
-    base_at(base, t, b)
-    h = (hyd[0], hyd[1], hyd[2], hyd[3], hyd[4], hyd[5], remax, hyd[7])
-    fl, d = plant_workspace(h, np.empty(workspace_size(n)), n)
-    # fext (d.f here) is never read: use_fext is False
-    forward_state(m, fl, d, q, qd, tau, b, d.f, False, friction, qdd)
-    return prepared_status(qdd, remax, limits)
+    return one_state_buffers(MB, WS, remax, b, limits, q, qd, tau, base, t, friction, qdd, False)
 
 
 class Dynamics:

@@ -27,10 +27,10 @@ import numpy as np
 from hydroarm.dynamics.arrays import arm_model, arm_model_size
 from hydroarm.errors import InputError
 from hydroarm.hydro.packing import ENV_LEN, LH_LEN, SH_LEN
-from hydroarm.jit import jit
+from hydroarm.jit import jit, kernel, views
 from hydroarm.plant.api import fluid_arrays
 from hydroarm.plant.compiled import forward_state, inverse_state, plant_workspace, workspace_size
-from hydroarm.spatial_nb import view2
+from hydroarm.spatial_nb import carve
 
 #: MB's header: its length and the entries it names
 HEADER = 8
@@ -58,30 +58,43 @@ def pack_model(model, env=None, friction: bool = True) -> np.ndarray:
     return np.concatenate(parts)
 
 
-@jit
+@kernel
+def packed_links(MB):
+    """n, the links of the arm MB packs."""
+    return int(MB[H_N])
+
+
+@kernel
+def packed_segments(MB):
+    """The length of MB's REMAX (one per segment, at least one)."""
+    return int(MB[H_REMAX])
+
+
+@views
 def unpack(MB):
-    """(AB, hyd, friction): views into MB (no copies)."""
+    """(AB, hyd, friction): views into MB (no copies); inlined into its caller
+    (hydroarm.jit.views: in a kernel the views cost no reference counts)."""
     n, m, nq = int(MB[H_N]), int(MB[H_SEGMENTS]), int(MB[H_QUAD])
     nt, nf, nr = int(MB[H_TABLE]), int(MB[H_FLOW]), int(MB[H_REMAX])
     o = HEADER
     na = arm_model_size(n)
-    AB = MB[o : o + na]
+    AB = carve(MB, o, (na,))
     o += na
-    LH = view2(MB, o, n, LH_LEN)
+    LH = carve(MB, o, (n, LH_LEN))
     o += n * LH_LEN
-    SH = view2(MB, o, m, SH_LEN)
+    SH = carve(MB, o, (m, SH_LEN))
     o += m * SH_LEN
-    QP = view2(MB, o, nq, 2)
+    QP = carve(MB, o, (nq, 2))
     o += 2 * nq
-    TRE = MB[o : o + nt]
+    TRE = carve(MB, o, (nt,))
     o += nt
-    TCD = MB[o : o + nt]
+    TCD = carve(MB, o, (nt,))
     o += nt
-    ENV = MB[o : o + ENV_LEN]
+    ENV = carve(MB, o, (ENV_LEN,))
     o += ENV_LEN
-    REMAX = MB[o : o + nr]
+    REMAX = carve(MB, o, (nr,))
     o += nr
-    FLOW = MB[o : o + nf]
+    FLOW = carve(MB, o, (nf,))
     return AB, (LH, SH, QP, TRE, TCD, ENV, REMAX, FLOW), MB[H_FRICTION] != 0.0
 
 
@@ -92,21 +105,27 @@ def packed_workspace(MB: np.ndarray) -> np.ndarray:
     return np.empty(workspace_size(int(MB[H_N])))
 
 
-@jit
-def aba_packed(MB, WS, q, qd, tau, base, qdd):
-    """qdd (n,) = forward dynamics for one state, every effect MB packs (module docstring)."""
+@kernel
+def packed_buffers(MB, WS, q, qd, x, base, out, inverse):
+    """aba_packed's and rnea_packed's compiled body: q̈ = ABA (``inverse`` False) or τ = RNEA
+    of (q, q̇, x) into ``out``."""
     AB, hyd, friction = unpack(MB)
     m = arm_model(AB)
     fl, d = plant_workspace(hyd, WS, m.parent.shape[0])
     # fext (d.f here) is never read: use_fext is False
-    forward_state(m, fl, d, q, qd, tau, base, d.f, False, friction, qdd)
+    if inverse:
+        inverse_state(m, fl, d, q, qd, x, base, d.f, False, friction, out)
+    else:
+        forward_state(m, fl, d, q, qd, x, base, d.f, False, friction, out)
+
+
+@jit
+def aba_packed(MB, WS, q, qd, tau, base, qdd):
+    """qdd (n,) = forward dynamics for one state, every effect MB packs (module docstring)."""
+    packed_buffers(MB, WS, q, qd, tau, base, qdd, False)
 
 
 @jit
 def rnea_packed(MB, WS, q, qd, qdd, base, tau):
     """tau (n,) = inverse dynamics for one state, every effect MB packs (module docstring)."""
-    AB, hyd, friction = unpack(MB)
-    m = arm_model(AB)
-    fl, d = plant_workspace(hyd, WS, m.parent.shape[0])
-    # fext (d.f here) is never read: use_fext is False
-    inverse_state(m, fl, d, q, qd, qdd, base, d.f, False, friction, tau)
+    packed_buffers(MB, WS, q, qd, qdd, base, tau, True)
