@@ -13,11 +13,14 @@ from hydroarm.base_row import B_A0, B_G, BASE_LEN
 from hydroarm.dynamics.aba import aba_batch_rigid, aba_passes, aba_rigid
 from hydroarm.dynamics.arrays import (
     A_N,
+    ARM_BLOCKS,
     ArmData,
     ArmModel,
     arm_data,
     arm_data_size,
     arm_model,
+    arm_model_numpy,
+    arm_model_size,
     pack_arm,
 )
 from hydroarm.dynamics.crba import crba, crba_batch, crba_core
@@ -185,6 +188,20 @@ def test_pack_arm_views_the_packed_model():
     np.testing.assert_array_equal(arm_model(pack_arm(model, I_extra=extra)).I, P.I_spatial + extra)
     with pytest.raises(InputError, match=r"I_extra has shape \(3, 6, 6\).*\(7, 6, 6\)"):
         pack_arm(model, I_extra=np.zeros((3, 6, 6)))
+
+
+def test_compiled_and_numpy_views_of_the_model_buffer_agree():
+    """arm_model (compiled, what the kernels see) and arm_model_numpy (what pack_arm fills)
+    carve the same blocks (ARM_BLOCKS) of AB, which they cover exactly."""
+    n = 5
+    AB = np.arange(arm_model_size(n), dtype=float)
+    AB[A_N] = n
+    compiled, numpy_ = arm_model(AB), arm_model_numpy(AB)
+    assert ArmModel._fields == tuple(name for name, _ in ARM_BLOCKS)
+    for name, a, b in zip(ArmModel._fields, compiled, numpy_, strict=True):
+        assert a.shape == b.shape, name
+        np.testing.assert_array_equal(a, b, err_msg=name)
+    assert numpy_.epsilon[-1] == AB[-1] and sum(f.size for f in numpy_) == AB.size - 1
 
 
 def test_arm_data_fields_are_separate_buffers():

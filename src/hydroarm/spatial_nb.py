@@ -9,12 +9,9 @@ place; no helper allocates.
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
 from numba.core import cgutils, types
 from numba.core.imputils import impl_ret_borrowed
-from numba.extending import intrinsic, overload
+from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
 from hydroarm.jit import kernel, views
@@ -136,22 +133,11 @@ def world_pose_step(Rw, pw, R, p):
             Rw[r, c] = a0 * R[0, c] + a1 * R[1, c] + a2 * R[2, c]
 
 
-def carve(buf: np.ndarray, offset: int, shape: tuple[int, ...]) -> np.ndarray:
-    """buf[offset : offset + prod(shape)] as a C-ordered view of ``shape`` (a tuple of ints) of
-    the 1-D contiguous ``buf``. In Python, NumPy's reshape; in compiled code, _carve (lowered
-    in place)."""
-    return buf[offset : offset + math.prod(shape)].reshape(shape)
-
-
-@overload(carve, inline="always")
-def _carve_overload(buf, offset, shape):
-    return lambda buf, offset, shape: _carve(buf, offset, shape)
-
-
 @intrinsic
-def _carve(typingctx, buf, offset, shape):
-    """carve in compiled code: the view shares the 1-D contiguous ``buf``'s memory (its
-    meminfo and parent). Lowered in place:
+def carve(typingctx, buf, offset, shape):
+    """buf[offset : offset + prod(shape)] as a C-ordered array of ``shape`` (a tuple of ints)
+    sharing the 1-D contiguous ``buf``'s memory (its meminfo and parent), in compiled code
+    only. Lowered in place:
     no call, no C helper (``reshape`` costs ≈ 80 ns a view), no function returning an array
     (``as_strided`` is one, which a ``kernel`` may not call), and inside a ``kernel`` no
     reference count. Measured on 2026-12-21 (loaded 2-core VM): 20 views in a kernel cost

@@ -56,6 +56,7 @@ viscous | coulomb | epsilon]``, each block C-ordered; :func:`pack_arm` builds it
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -67,8 +68,26 @@ from hydroarm.spatial_nb import carve
 
 #: AB[A_N] = n, the number of links
 A_N = 0
+#: the blocks of AB after the header, in ArmModel's field order: (field, shape per link);
+#: arm_model (compiled) carves the same (tests/test_dynamics_arrays.py checks it)
+ARM_BLOCKS = (
+    ("parent", ()),
+    ("jtype", ()),
+    ("RA", (3, 3)),
+    ("pA", (3,)),
+    ("RB", (3, 3)),
+    ("pB", (3,)),
+    ("S", (6,)),
+    ("I", (6, 6)),
+    ("mass", ()),
+    ("com", (3,)),
+    ("armature", ()),
+    ("viscous", ()),
+    ("coulomb", ()),
+    ("epsilon", ()),
+)
 #: floats per link in AB (after the header)
-A_PER_LINK = 1 + 1 + 9 + 3 + 9 + 3 + 6 + 36 + 1 + 3 + 1 + 1 + 1 + 1
+A_PER_LINK = sum(math.prod(shape) for _, shape in ARM_BLOCKS)
 #: floats per link, and shared, in WS
 D_PER_LINK = 9 + 3 + 6 + 6 + 6 + 3 + 6 + 6 + 36 + 36 + 36 + 6 + 6 + 1 + 1
 D_SHARED = 6 + 6 + 36 + 36 + 36
@@ -134,7 +153,7 @@ def arm_model_size(n):
 def arm_model(AB):
     """The ArmModel of views into the flat model buffer AB (see pack_arm). Inlined into its
     caller (hydroarm.jit.views); called in a ``kernel`` its views cost no reference counts.
-    ``arm_model.py_func`` runs in Python (NumPy views; what pack_arm fills)."""
+    The blocks of ARM_BLOCKS, in order."""
     n = int(AB[A_N])
     o = 1
     parent = carve(AB, o, (n,))
@@ -234,12 +253,24 @@ def motion_subspace(joint_type: int, B: np.ndarray) -> np.ndarray:
     return np.concatenate([a, np.cross(c, a)])
 
 
+def arm_model_numpy(AB: np.ndarray) -> ArmModel:
+    """arm_model in Python: NumPy views of AB's blocks (ARM_BLOCKS), compiling nothing."""
+    n = int(AB[A_N])
+    o = 1
+    blocks = []
+    for _, shape in ARM_BLOCKS:
+        size = n * math.prod(shape)
+        blocks.append(AB[o : o + size].reshape((n, *shape)))
+        o += size
+    return ArmModel(*blocks)
+
+
 def _pack_arm(model: Model, I_extra: np.ndarray | None) -> np.ndarray:
     P = model.packed
     n = P.n
-    AB = np.zeros(arm_model_size.py_func(n))
+    AB = np.zeros(1 + A_PER_LINK * n)
     AB[A_N] = n
-    m = arm_model.py_func(AB)  # in Python: no compilation at packing time
+    m = arm_model_numpy(AB)
     for i in range(n):
         root = i == 0  # a chain: joint i hangs from link i - 1, the first from the mounting frame
         m.parent[i] = -1.0 if root else float(i - 1)
@@ -278,6 +309,7 @@ def pack_arm(model: Model, I_extra: np.ndarray | None = None) -> np.ndarray:
 
 
 __all__ = [
+    "ARM_BLOCKS",
     "A_N",
     "ArmData",
     "ArmModel",
@@ -285,6 +317,7 @@ __all__ = [
     "arm_data_size",
     "arm_links",
     "arm_model",
+    "arm_model_numpy",
     "arm_model_size",
     "motion_subspace",
     "pack_arm",
