@@ -2,7 +2,7 @@
 buoyancy with a `buoyancy_center` override (docs/hydrodynamics.md, "Free surface").
 
 Both the compiled field kernel (hydro/field_nb.py, through inverse_dynamics) and the NumPy
-breakdown (hydro/breakdown.py) are checked; the buoyancy against a strip-theory reference
+breakdown (plant/breakdown.py) are checked; the buoyancy against a strip-theory reference
 written here with NumPy alone."""
 
 from __future__ import annotations
