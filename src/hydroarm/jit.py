@@ -56,12 +56,14 @@ The options (:data:`OPTIONS`, both decorators):
 :data:`views` adds ``inline="always"`` to :data:`OPTIONS`:
 
 ``inline="always"``
-    Numba inlines the function into each caller (at its own IR level, before LLVM). For the
-    functions that return the named views of a flat buffer (``dynamics/arrays.py``'s
-    ``arm_model``, ``arm_data``): returned through a call, every view is a reference-count
-    pair LLVM cannot remove; inlined, the pairs cancel. Measured on 2026-12-21 (2-core VM,
-    loaded; seed arm; best of 15 interleaved rounds): building the ArmModel (14 views) and the
-    ArmData (20 views) of one call costs 1.7 µs through calls and 0.1 µs inlined.
+    Numba inlines the function into each caller (at its own IR level, before LLVM), where it
+    is compiled with the caller's options. For the functions that return the named views of a
+    flat buffer (``dynamics/arrays.py``'s ``arm_model``, ``arm_data``; ``spatial_nb.py``'s
+    ``view1``-``view3``), called in a :data:`kernel`: there the views are made without
+    reference counts (a kernel may not call a function that returns a new array; inlined,
+    none is returned). Measured on 2026-12-21 (2-core VM, loaded; seed arm; best of 15
+    interleaved rounds): the rigid ``rnea_rigid`` with its 34 views built in ``jit`` calls cost
+    7.3 µs against today's 4.0 µs; built in a kernel, 2.3 µs against 2.4 µs.
 """
 
 from __future__ import annotations
