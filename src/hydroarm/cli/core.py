@@ -8,7 +8,8 @@ lines on stderr, ``hydroarm: error: <message>``: a ModelError, ScenarioError or
 GripScenarioError with several problems as the file's header line and one indented line per
 problem (each naming its key), any other error as its message, a line of it a line (see
 error_lines); exit status 2 for usage errors and 1 for everything else (see docs/errors.md). A
-warning is one line, ``hydroarm: warning: <message>``, once per command (warning_printer).
+warning is one line, ``hydroarm: warning: <message>``, once per command (warning_printer);
+other information one line ``hydroarm: <text>`` (note).
 """
 
 from __future__ import annotations
@@ -132,6 +133,11 @@ def warning_printer() -> Callable[..., None]:
         click.echo(f"{PROG}: warning: {text}", err=True)
 
     return show
+
+
+def note(text: str) -> None:
+    """One line of information on stderr, ``hydroarm: <text>`` (never on --json's stdout)."""
+    click.echo(f"{PROG}: {one_line(text)}", err=True)
 
 
 _NoArgsIsHelpError = getattr(click.exceptions, "NoArgsIsHelpError", None)

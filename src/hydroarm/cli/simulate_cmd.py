@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from hydroarm.cli.core import cli, emit_json, json_option
+from hydroarm.cli.core import cli, emit_json, json_option, note
 
 
 class _ProgressBar:
@@ -174,6 +174,7 @@ def simulate_command(
     damping or gains over its inertia beyond the integrator's stability bound) is refused with
     the joint, the term and the fixes, unless --force.
     """
+    from hydroarm.first_run import FirstRun
     from hydroarm.sim.simulate import SimulationError, simulate, warm_kernels
     from hydroarm.viz import sim_plots
 
@@ -191,6 +192,7 @@ def simulate_command(
         loading = None if pool is None else pool.submit(_load_scenario, scenario, overrides)
         if pool is not None:
             pool.submit(sim_plots.figure_modules)
+        first = FirstRun(note)  # the marker missing or stale: say so, delete stale caches
         warm_kernels()
         sc = None
         with contextlib.suppress(Exception):  # an invalid file is read again here to report it
@@ -205,6 +207,7 @@ def simulate_command(
         if plots and pool is not None:
             with contextlib.suppress(RuntimeError):  # a broken pool
                 preparing = sim_plots.prepare_figures(pool, sc.model.dof, figures, sc.duration)
+        first.compile(sc)  # a kind of run not compiled yet: its loop and post-processing
         bar = _ProgressBar(f"simulating {sc.name}", enabled=not as_json)
         try:
             result = simulate(sc, progress=bar)
@@ -215,6 +218,7 @@ def simulate_command(
             raise
         finally:
             bar.close()
+        first.done(sc)
         for job in preparing:  # those not yet made: made as the figures are drawn
             job.cancel()
         drawing = None

@@ -1,0 +1,283 @@
+"""The first run: hydroarm's cache marker, the stale-cache rule, and the kernels compiled once.
+
+Every compiled function is cached by Numba on disk (``cache=True``, hydroarm.jit). Numba checks
+a cached function against its *own* source file only: after an edit of a kernel, the cached
+machine code of the functions in other files that call it (the loop, the batch entry points)
+is loaded as it was. hydroarm therefore keeps a marker of its own next to Numba's cache
+(:func:`marker_path`: the package's ``__pycache__``, or ``NUMBA_CACHE_DIR`` when set), a small
+JSON file written once the kernels of a run are compiled, holding :func:`cache_key`:
+hydroarm's version, Numba's, and a hash of the source of every compiled module (those that
+import hydroarm.jit, and hydroarm.jit itself, whose options the cache does not record either).
+When the marker is missing or its key differs, hydroarm's ``*.nbi``/``*.nbc`` files are
+deleted (:func:`clear_stale`) before anything compiles, the command says in one line on
+stderr that it compiles the kernels once (:data:`COMPILE_LINE`), and :func:`compile_run`
+compiles the run's two independent parts side by side: the integration loop in this process
+and the post-processing (inverse and forward dynamics, the fluid's breakdown) in a forked
+process, each on a two-sample version of the run; both write Numba's cache, and the run then
+finds its kernels compiled. Later runs find the marker and load the cache.
+
+This module imports neither Numba nor the kernels on the path of a run whose marker is
+current (:func:`compiled_runs`: one hash of the sources, ≈ 1 ms).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import re
+import warnings
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+from hydroarm import __version__
+from hydroarm.fileio import write_atomic
+
+#: the package's source folder
+PACKAGE = Path(__file__).resolve().parent
+#: the marker's file name (in the cache folder, marker_path)
+MARKER_NAME = "hydroarm-kernels.json"
+#: the line the simulate command prints (stderr) when it compiles the kernels
+COMPILE_LINE = "compiling the simulation kernels once (about 20 s; later runs load them)"
+#: a module compiled with the decorators of hydroarm.jit (tests/test_jit.py's rule)
+_USES_JIT = re.compile(r"^\s*from hydroarm\.jit import", re.MULTILINE)
+
+
+def compiled_modules(package: Path = PACKAGE) -> list[Path]:
+    """The source files whose functions Numba compiles and caches: ``jit.py`` and every
+    module that imports it, sorted."""
+    found = {package / "jit.py"}
+    for path in package.rglob("*.py"):
+        if _USES_JIT.search(path.read_text(encoding="utf-8")):
+            found.add(path)
+    return sorted(found)
+
+
+def cache_key(package: Path = PACKAGE) -> str:
+    """hydroarm's version, Numba's, and a SHA-256 of every compiled module's path and source:
+    the key the marker holds."""
+    from importlib.metadata import version
+
+    h = hashlib.sha256(f"hydroarm {__version__}; numba {version('numba')}".encode())
+    for path in compiled_modules(package):
+        h.update(path.relative_to(package).as_posix().encode() + b"\0")
+        h.update(path.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+def marker_path(package: Path = PACKAGE) -> Path:
+    """Where the marker is: ``NUMBA_CACHE_DIR`` when set, else the package's ``__pycache__``
+    (where Numba caches the kernels), else, when the package's folder is read-only, Numba's
+    user-wide cache folder (where Numba falls back to)."""
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        return Path(user) / MARKER_NAME
+    tree = package / "__pycache__"
+    if os.access(tree if tree.is_dir() else package, os.W_OK):
+        return tree / MARKER_NAME
+    from numba.misc.appdirs import AppDirs
+
+    return Path(AppDirs(appname="numba", appauthor=False).user_cache_dir) / MARKER_NAME
+
+
+def run_kind(sc) -> str:
+    """The kind of run ``sc`` is, as far as its kernels go: "prescribed", "adaptive" (the
+    ODE solver's right-hand side) or "fixed" (the compiled fixed-step loop, RK4 or Euler)."""
+    if sc.mode == "prescribed":
+        return "prescribed"
+    return "adaptive" if sc.integrator == "adaptive" else "fixed"
+
+
+def compiled_runs(package: Path = PACKAGE) -> set[str] | None:
+    """The kinds of run (run_kind) whose kernels the marker says are compiled from today's
+    sources; None when the marker is missing or holds another key (the cache is stale)."""
+    try:
+        data = json.loads(marker_path(package).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or data.get("key") != cache_key(package):
+        return None
+    runs = data.get("runs")
+    return {str(r) for r in runs} if isinstance(runs, list) else set()
+
+
+def write_marker(runs: Iterable[str], package: Path = PACKAGE) -> Path:
+    """Write the marker: today's key and the kinds of run ``runs`` whose kernels are compiled
+    (atomically); returns its path."""
+    path = marker_path(package)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = {"key": cache_key(package), "hydroarm": __version__, "runs": sorted(set(runs))}
+    write_atomic(path, json.dumps(data, indent=2) + "\n")
+    return path
+
+
+class FirstRun:
+    """The first-run steps of a command that runs a scenario. Made before any kernel loads:
+    when the marker is missing or stale, ``say(COMPILE_LINE)`` and the stale cache files are
+    deleted. ``compile(sc)`` then compiles the run's kernels side by side when the marker does
+    not list its kind (saying so if not yet said), and ``done(sc)`` adds the kind to the
+    marker once the run has used them."""
+
+    def __init__(self, say: Callable[[str], None], package: Path = PACKAGE):
+        self.say, self.package = say, package
+        runs = compiled_runs(package)
+        self.said = runs is None
+        if runs is None:
+            say(COMPILE_LINE)
+            clear_stale(package)
+        self.runs: set[str] = runs or set()
+
+    def compile(self, sc) -> None:
+        if run_kind(sc) in self.runs:
+            return
+        if not self.said:
+            self.say(COMPILE_LINE)
+            self.said = True
+        compile_run(sc)
+
+    def done(self, sc) -> None:
+        kind = run_kind(sc)
+        if kind not in self.runs:
+            self.runs.add(kind)
+            write_marker(self.runs, self.package)
+
+
+def cache_folders(files: Iterable[Path]) -> set[Path]:
+    """The folders Numba caches ``files``' functions in, by Numba's own rule (its first
+    locator that applies: ``NUMBA_CACHE_DIR``, the source's ``__pycache__``, the user-wide
+    cache)."""
+    from numba.core import caching
+
+    # the class that picks a function's locator (CacheImpl; _CacheImpl before Numba 0.60)
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+
+    def probe() -> None:  # a function for the locators (they read its first line number)
+        pass
+
+    folders = set()
+    for path in files:
+        for cls in impl._locator_classes:
+            locator = cls.from_function(probe, str(path))
+            if locator is not None:
+                folders.add(Path(locator.get_cache_path()))
+                break
+    return folders
+
+
+def stale_files(package: Path = PACKAGE) -> list[Path]:
+    """hydroarm's Numba cache files: ``<module>.<function>-<line>.py*.nbi`` / ``.nbc`` of each
+    compiled module, in the folder Numba caches it in."""
+    modules = compiled_modules(package)
+    found = []
+    for folder in cache_folders(modules):
+        for path in modules:
+            found += folder.glob(f"{glob_escape(path.stem)}.*.nb[ic]")
+    return sorted(set(found))
+
+
+def glob_escape(text: str) -> str:
+    return re.sub(r"([*?\[])", r"[\1]", text)
+
+
+def clear_stale(package: Path = PACKAGE) -> int:
+    """Delete hydroarm's Numba cache files (stale_files) and the marker; returns how many
+    cache files were deleted."""
+    files = stale_files(package)
+    for path in files:
+        path.unlink(missing_ok=True)
+    marker_path(package).unlink(missing_ok=True)
+    return len(files)
+
+
+def run_in_parallel(jobs: list[Callable[[], None]]) -> None:
+    """Run ``jobs[1:]`` each in a forked process and ``jobs[0]`` here, and wait for all: the
+    compilations of independent entry points side by side (Numba compiles one function at a
+    time per process). Where processes cannot be forked, or a forked one fails, nothing is
+    lost: the run compiles what is still missing itself."""
+    import multiprocessing
+
+    forked, here = [], jobs
+    if "fork" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("fork")
+        for job in jobs[1:]:
+            p = ctx.Process(target=_quiet, args=(job,), daemon=True)
+            p.start()
+            forked.append(p)
+        here = jobs[:1]
+    for job in here:
+        _quiet(job)
+    for p in forked:
+        p.join()
+
+
+def _quiet(job: Callable[[], None]) -> None:
+    """``job()`` with its warnings (the small case's Reynolds-range notes) silenced; an error
+    of it (a run that the real run will report properly) is dropped."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with contextlib.suppress(Exception):  # the run itself raises it, with its message
+            job()
+
+
+def short_scenario(sc):
+    """``sc`` cut to its first few steps (two output samples, one control period): the same
+    kernels with the same argument types, compiled in a fraction of a second of running."""
+    period = math.lcm(int(sc.control_every), int(sc.output_every))
+    return dataclasses.replace(sc, duration=min(sc.duration, 2 * period * sc.dt))
+
+
+def _loop(sc) -> None:
+    """The integration (or, for a prescribed run, the whole run) of ``sc`` cut short."""
+    from hydroarm.sim import simulate as sim
+
+    short = short_scenario(sc)
+    if sc.mode == "prescribed":
+        from hydroarm.sim.prescribed import run_prescribed
+
+        run_prescribed(short)
+    elif sc.integrator == "adaptive":
+        sim.run_adaptive(short)
+    else:
+        sim.run_fixed_step(short)
+
+
+def _postprocess(sc) -> None:
+    """The post-processing of a two-sample run of ``sc`` at its initial state (build_result:
+    forward and inverse dynamics, the fluid's breakdown and power)."""
+    import numpy as np
+
+    from hydroarm.sim.simulate import build_result
+
+    if sc.mode == "prescribed":  # compiled by _loop's run
+        return
+    n = sc.model.dof
+    t = np.arange(2) * sc.dt
+    X = np.tile(np.concatenate([sc.q0, sc.qd0]).astype(float), (2, 1))
+    zero = np.zeros((2, n))
+    build_result(sc, t, X, zero, zero.copy(), np.zeros((0, 3)), {})
+
+
+def compile_run(sc) -> None:
+    """Compile the kernels of the run ``sc`` into Numba's cache: its loop here and its
+    post-processing in a forked process at the same time (run_in_parallel)."""
+    run_in_parallel([lambda: _loop(sc), lambda: _postprocess(sc)])
+
+
+__all__ = [
+    "COMPILE_LINE",
+    "MARKER_NAME",
+    "cache_key",
+    "clear_stale",
+    "compile_run",
+    "compiled_modules",
+    "FirstRun",
+    "compiled_runs",
+    "run_kind",
+    "marker_path",
+    "run_in_parallel",
+    "stale_files",
+    "write_marker",
+]

@@ -1,0 +1,219 @@
+"""hydroarm.first_run: the cache marker, the one line of a first run, the stale-cache rule, and
+the simulate command through them.
+
+The mechanism's tests put the marker and Numba's cache in a temporary folder (NUMBA_CACHE_DIR)
+and stub the compile step; the command's tests run `hydroarm simulate` for real on the warm
+cache of this source tree, with the marker moved to a temporary file, so nothing here
+recompiles the kernels nor touches the tree's own marker."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import numba
+import pytest
+from click.testing import CliRunner
+
+from hydroarm import first_run
+from hydroarm.cli import cli
+from hydroarm.first_run import COMPILE_LINE, FirstRun
+
+FIXED = SimpleNamespace(mode="simulate", integrator="rk4")
+ADAPTIVE = SimpleNamespace(mode="simulate", integrator="adaptive")
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch) -> SimpleNamespace:
+    """Numba's cache and hydroarm's marker in a temporary folder (``folder``); the compile
+    step stubbed (its calls recorded in ``compiled``)."""
+    folder = tmp_path / "numba-cache"
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(folder))
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(folder))
+    compiled: list = []
+    monkeypatch.setattr(first_run, "compile_run", compiled.append)
+    return SimpleNamespace(folder=folder, compiled=compiled)
+
+
+def _said():
+    lines: list[str] = []
+    return lines, lines.append
+
+
+def test_marker_written_once_the_run_has_compiled_and_the_line_shown_once(cache):
+    lines, say = _said()
+    first = FirstRun(say)  # no marker: the line, at once (before any kernel loads)
+    assert lines == [COMPILE_LINE]
+    first.compile(FIXED)
+    assert cache.compiled == [FIXED]
+    assert not first_run.marker_path().exists()  # written once the run has used them
+    first.done(FIXED)
+    marker = first_run.marker_path()
+    assert marker == cache.folder / first_run.MARKER_NAME
+    data = json.loads(marker.read_text(encoding="utf-8"))
+    assert data["key"] == first_run.cache_key() and data["runs"] == ["fixed"]
+    assert lines == [COMPILE_LINE]
+
+    again = FirstRun(say)  # the next run: silent, compiles nothing
+    again.compile(FIXED)
+    again.done(FIXED)
+    assert lines == [COMPILE_LINE] and cache.compiled == [FIXED]
+
+    other = FirstRun(say)  # a kind of run not compiled yet: said when it is known
+    assert lines == [COMPILE_LINE]
+    other.compile(ADAPTIVE)
+    other.done(ADAPTIVE)
+    assert lines == [COMPILE_LINE, COMPILE_LINE] and cache.compiled == [FIXED, ADAPTIVE]
+    assert json.loads(marker.read_text(encoding="utf-8"))["runs"] == ["adaptive", "fixed"]
+
+
+def _fake_cache_files() -> tuple[list[Path], list[Path]]:
+    """A cache file of every compiled module of hydroarm where Numba would put it, and files
+    that are not hydroarm's (another package's module, another kind of file)."""
+    modules = first_run.compiled_modules()
+    (folder,) = first_run.cache_folders(modules[:1])
+    ours, others = [], []
+    for path in modules:
+        (where,) = first_run.cache_folders([path])
+        for suffix in ("nbi", "0.nbc"):
+            f = where / f"{path.stem}.some_function-12.py311.{suffix}"
+            f.write_bytes(b"x")
+            ours.append(f)
+    for name in ("otherpkg.f-3.py311.nbi", f"{modules[0].stem}.pyc", "notes.txt"):
+        (folder / name).write_bytes(b"x")
+        others.append(folder / name)
+    return ours, others
+
+
+def test_a_stale_key_deletes_hydroarm_cache_files_before_compiling(cache):
+    ours, others = _fake_cache_files()
+    assert len(ours) >= 2 * 13 and all(f.is_file() for f in ours)  # every compiled module
+    first_run.write_marker(["fixed"])
+    lines, say = _said()
+    FirstRun(say)  # the key is today's: nothing deleted, nothing said
+    assert lines == [] and all(f.is_file() for f in ours)
+
+    marker = first_run.marker_path()
+    data = json.loads(marker.read_text(encoding="utf-8"))
+    marker.write_text(json.dumps({**data, "key": "0" * 64}), encoding="utf-8")  # stale
+    first = FirstRun(say)
+    assert lines == [COMPILE_LINE]
+    assert not any(f.exists() for f in ours)
+    assert all(f.is_file() for f in others)
+    assert not marker.exists() and first.runs == set()
+
+
+def test_the_key_follows_the_compiled_modules_source_only(tmp_path):
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "jit.py").write_text("OPTIONS = {}\n", encoding="utf-8")
+    kernel = pkg / "sub" / "kernel_nb.py"
+    kernel.write_text("from hydroarm.jit import kernel\n\nX = 1\n", encoding="utf-8")
+    plain = pkg / "plain.py"
+    plain.write_text("Y = 1\n", encoding="utf-8")
+    assert first_run.compiled_modules(pkg) == [pkg / "jit.py", kernel]
+    key = first_run.cache_key(pkg)
+    plain.write_text("Y = 2\n", encoding="utf-8")  # not compiled: same key
+    assert first_run.cache_key(pkg) == key
+    kernel.write_text("from hydroarm.jit import kernel\n\nX = 2\n", encoding="utf-8")
+    changed = first_run.cache_key(pkg)
+    assert changed != key
+    (pkg / "jit.py").write_text("OPTIONS = {'fastmath': True}\n", encoding="utf-8")
+    assert first_run.cache_key(pkg) not in (key, changed)  # an option changed
+
+
+@pytest.mark.parametrize("numba_cache_dir", [False, True])
+def test_cache_folders_are_where_numba_writes(tmp_path, monkeypatch, numba_cache_dir):
+    """A function compiled with cache=True in a module of a package: Numba writes its
+    index where cache_folders says, and stale_files finds it."""
+    if numba_cache_dir:
+        monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path / "nc"))
+    pkg = tmp_path / "pkg"
+    pkg.mkdir()
+    (pkg / "jit.py").write_text("", encoding="utf-8")
+    src = pkg / "tiny_nb.py"
+    src.write_text(
+        "from hydroarm.jit import jit\n\n\n@jit\ndef twice(x):\n    return 2.0 * x\n",
+        encoding="utf-8",
+    )
+    spec = importlib.util.spec_from_file_location("tiny_nb_for_first_run", src)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.twice(1.5) == 3.0
+    (folder,) = first_run.cache_folders([src])
+    assert (folder == src.parent / "__pycache__") is not numba_cache_dir
+    written = sorted(folder.glob("tiny_nb.twice-*.nb[ic]"))
+    assert len(written) == 2  # the index and one overload
+    assert first_run.stale_files(pkg) == written
+
+
+# ---- the command, for real, on this tree's warm cache ----------------------------------------
+
+
+@pytest.fixture
+def marker(tmp_path, monkeypatch) -> Path:
+    """The marker moved to a temporary file (the tree's own is left alone), and a guard: the
+    tree's cache files must not be deleted here."""
+    path = tmp_path / first_run.MARKER_NAME
+    monkeypatch.setattr(first_run, "marker_path", lambda package=first_run.PACKAGE: path)
+
+    def refuse(package=first_run.PACKAGE):
+        raise AssertionError("the warm cache would be deleted")
+
+    monkeypatch.setattr(first_run, "clear_stale", refuse)
+    return path
+
+
+def _simulate(tmp_path: Path):
+    args = ["simulate", "--out", str(tmp_path / "out"), "--set", "duration=0.3", "--no-plots"]
+    return CliRunner().invoke(cli, args, catch_exceptions=False)
+
+
+def test_simulate_with_a_current_marker_says_nothing(tmp_path, marker):
+    first_run.write_marker(["fixed"])
+    r = _simulate(tmp_path)
+    assert r.exit_code == 0, r.output
+    assert COMPILE_LINE not in r.stderr and "compiling" not in r.output
+    assert "seed: 0.3 s, 301 samples" in r.stdout
+
+
+def test_simulate_compiles_a_new_kind_of_run_through_the_mechanism(tmp_path, marker, monkeypatch):
+    """The key is today's but the marker lists no fixed-step run: the command says so in one
+    line on stderr (not on --json's stdout), compiles the run's loop here and its
+    post-processing in a forked process (loaded from the warm cache), runs, and adds the
+    kind to the marker."""
+    first_run.write_marker([])
+    calls = []
+    real = first_run.run_in_parallel
+    monkeypatch.setattr(first_run, "run_in_parallel", lambda jobs: calls.append(jobs) or real(jobs))
+    args = ["simulate", "--out", str(tmp_path / "out"), "--set", "duration=0.3", "--no-plots"]
+    r = CliRunner().invoke(cli, [*args, "--json"], catch_exceptions=False)
+    assert r.exit_code == 0, r.output
+    assert r.stderr.splitlines().count(f"hydroarm: {COMPILE_LINE}") == 1
+    assert json.loads(r.stdout)["summary"]["samples"] == 301  # stdout is the JSON only
+    assert len(calls) == 1 and len(calls[0]) == 2  # the loop here, the post-processing forked
+    assert json.loads(marker.read_text(encoding="utf-8"))["runs"] == ["fixed"]
+    r = _simulate(tmp_path)  # and the next run is silent
+    assert r.exit_code == 0 and COMPILE_LINE not in r.stderr
+
+
+def test_short_scenario_keeps_the_kernels_argument_types():
+    """The compile step's run: the scenario cut to two output samples and nothing else."""
+    import hydroarm
+
+    sc = hydroarm.load_scenario("seed")
+    short = first_run.short_scenario(sc)
+    assert short.steps == 2 * sc.output_every and short.samples == 3
+    assert (short.dt, short.model, short.environment) == (sc.dt, sc.model, sc.environment)
+    assert first_run.run_kind(short) == first_run.run_kind(sc) == "fixed"
+
+
+def test_import_of_first_run_leaves_numba_out():
+    import subprocess
+
+    code = "import hydroarm.first_run as f, sys; f.compiled_runs(); print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
