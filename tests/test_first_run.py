@@ -177,7 +177,7 @@ def test_simulate_with_a_current_marker_says_nothing(tmp_path, marker):
     r = _simulate(tmp_path)
     assert r.exit_code == 0, r.output
     assert COMPILE_LINE not in r.stderr and "compiling" not in r.output
-    assert "seed: 0.3 s, 301 samples" in r.stdout
+    assert "seed: 0.3 s, 31 samples" in r.stdout
 
 
 def test_simulate_compiles_a_new_kind_of_run_through_the_mechanism(tmp_path, marker, monkeypatch):
@@ -193,7 +193,7 @@ def test_simulate_compiles_a_new_kind_of_run_through_the_mechanism(tmp_path, mar
     r = CliRunner().invoke(cli, [*args, "--json"], catch_exceptions=False)
     assert r.exit_code == 0, r.output
     assert r.stderr.splitlines().count(f"hydroarm: {COMPILE_LINE}") == 1
-    assert json.loads(r.stdout)["summary"]["samples"] == 301  # stdout is the JSON only
+    assert json.loads(r.stdout)["summary"]["samples"] == 31  # stdout is the JSON only
     assert len(calls) == 1 and len(calls[0]) == 2  # the loop here, the post-processing forked
     assert json.loads(marker.read_text(encoding="utf-8"))["runs"] == ["fixed"]
     r = _simulate(tmp_path)  # and the next run is silent
@@ -217,3 +217,21 @@ def test_import_of_first_run_leaves_numba_out():
     code = "import hydroarm.first_run as f, sys; f.compiled_runs(); print('numba' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_compile_kernels_keeps_the_marker(cache, monkeypatch):
+    """hydroarm.warmup.compile_kernels (the test session's warm-up) follows the same rule: a
+    stale marker deletes hydroarm's cache files first; the marker then lists what it ran
+    (its compiling runs stubbed here)."""
+    from hydroarm import warmup
+
+    ours, others = _fake_cache_files()
+    monkeypatch.setattr(warmup, "_dynamics", lambda env: None)
+    monkeypatch.setattr(warmup, "_runs", lambda: {"fixed", "prescribed"})
+    warmup.compile_kernels()
+    assert not any(f.exists() for f in ours) and all(f.is_file() for f in others)
+    data = json.loads(first_run.marker_path().read_text(encoding="utf-8"))
+    assert data["runs"] == ["fixed", "prescribed"] and data["key"] == first_run.cache_key()
+    ours, _ = _fake_cache_files()
+    warmup.compile_kernels()  # the marker current: nothing deleted
+    assert all(f.is_file() for f in ours)

@@ -251,8 +251,6 @@ def _postprocess(sc) -> None:
 
     from hydroarm.sim.simulate import build_result
 
-    if sc.mode == "prescribed":  # compiled by _loop's run
-        return
     n = sc.model.dof
     t = np.arange(2) * sc.dt
     X = np.tile(np.concatenate([sc.q0, sc.qd0]).astype(float), (2, 1))
@@ -262,8 +260,12 @@ def _postprocess(sc) -> None:
 
 def compile_run(sc) -> None:
     """Compile the kernels of the run ``sc`` into Numba's cache: its loop here and its
-    post-processing in a forked process at the same time (run_in_parallel)."""
-    run_in_parallel([lambda: _loop(sc), lambda: _postprocess(sc)])
+    post-processing in a forked process at the same time (run_in_parallel); a prescribed run
+    (its own post-processing) in one piece here."""
+    jobs = [lambda: _loop(sc)]
+    if sc.mode != "prescribed":
+        jobs.append(lambda: _postprocess(sc))
+    run_in_parallel(jobs)
 
 
 __all__ = [

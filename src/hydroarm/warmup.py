@@ -5,7 +5,10 @@ given argument signature compiles it (seconds to minutes) and writes it to the c
 processes load it. :func:`compile_kernels` makes those first calls in one process, through the
 public API on small cases (the seed arm, a few samples), so that processes started after it
 (test workers, sweep workers on a cluster node, a container image built with it) load every
-kernel instead of compiling the same ones side by side.
+kernel instead of compiling the same ones side by side. It keeps hydroarm's cache marker as the
+simulate command does (hydroarm.first_run): stale cache files are deleted first when the
+marker is missing or its key is not today's, and the marker is written at the end, listing the
+kinds of run compiled (so the command's next run says nothing and compiles nothing).
 """
 
 from __future__ import annotations
@@ -67,11 +70,14 @@ def _environments() -> list[tuple[str, object]]:
     ]
 
 
-def _runs() -> None:
-    """The simulation loop (fixed step and adaptive), prescribed runs, and the gripper."""
+def _runs() -> set[str]:
+    """The simulation loop (fixed step and adaptive), prescribed runs, and the gripper;
+    returns the kinds of run compiled (hydroarm.first_run.run_kind)."""
     import hydroarm
+    from hydroarm.first_run import run_kind
     from hydroarm.sensors.gripper import simulate_grip
 
+    kinds = set()
     for name, overrides in (
         ("seed", ["duration=0.02"]),
         ("seed", ["duration=0.02", 'integrator="euler"', "force=true"]),  # too stiff at rest
@@ -79,23 +85,32 @@ def _runs() -> None:
         ("trajectory", ["duration=0.05"]),
         ("adams", ["duration=0.05"]),
     ):
-        hydroarm.simulate(hydroarm.load_scenario(name, overrides))
+        sc = hydroarm.load_scenario(name, overrides)
+        hydroarm.simulate(sc)
+        kinds.add(run_kind(sc))
     simulate_grip("grip")
+    return kinds
 
 
 def compile_kernels(progress: Callable[[str, float], None] | None = None) -> float:
     """Compile (or load from the cache) every kernel the public API reaches on the seed arm:
     the dynamics in vacuum, water, a current and waves; the simulation loop with each
     integrator; prescribed runs; the gripper. ``progress(stage, seconds)`` is called after
-    each stage. Returns the seconds it took in all."""
+    each stage. Returns the seconds it took in all. A missing or stale cache marker deletes
+    hydroarm's cache files first; the marker is written at the end (hydroarm.first_run)."""
+    from hydroarm import first_run
+
     t0 = time.perf_counter()
+    if first_run.compiled_runs() is None:
+        first_run.clear_stale()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # Reynolds-range and similar notes of the small cases
         for label, env in _environments():
             _dynamics(env)
             if progress:
                 progress(f"dynamics: {label}", time.perf_counter() - t0)
-        _runs()
+        kinds = _runs()
         if progress:
             progress("simulation runs", time.perf_counter() - t0)
+    first_run.write_marker(kinds | (first_run.compiled_runs() or set()))
     return time.perf_counter() - t0
