@@ -1,10 +1,13 @@
 """Test-session set-up: with pytest-xdist (``pytest -n auto``), the controller compiles every
 Numba kernel into the on-disk cache before the workers start, so that the workers load the
-kernels rather than each compiling the same ones (hydroarm.warmup)."""
+kernels rather than each compiling the same ones (hydroarm.warmup). The simulate command's
+first-run marker is moved to a session folder (first_run_marker)."""
 
 from __future__ import annotations
 
 import time
+
+import pytest
 
 
 def pytest_configure(config) -> None:
@@ -20,3 +23,18 @@ def pytest_configure(config) -> None:
     if reporter is not None:
         seconds = time.perf_counter() - t0
         reporter.write_line(f"hydroarm: kernels compiled or loaded in {seconds:.1f} s")
+
+
+@pytest.fixture(autouse=True, scope="session")
+def first_run_marker(tmp_path_factory):
+    """The first-run marker of the commands run in this process in a session folder, current
+    for every kind of run: they neither print the first-run line into the output the tests
+    read nor delete the tree's cache (tests/test_first_run.py tests both, with its own)."""
+    from hydroarm import first_run
+
+    path = tmp_path_factory.mktemp("first-run") / first_run.MARKER_NAME
+    patch = pytest.MonkeyPatch()
+    patch.setattr(first_run, "marker_path", lambda package=first_run.PACKAGE: path)
+    first_run.write_marker(["adaptive", "fixed", "prescribed"])
+    yield path
+    patch.undo()

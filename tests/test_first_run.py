@@ -22,6 +22,8 @@ from hydroarm import first_run
 from hydroarm.cli import cli
 from hydroarm.first_run import COMPILE_LINE, FirstRun
 
+#: the marker's real location rule (tests/conftest.py moves the marker for the session)
+MARKER_PATH = first_run.marker_path
 FIXED = SimpleNamespace(mode="simulate", integrator="rk4")
 ADAPTIVE = SimpleNamespace(mode="simulate", integrator="adaptive")
 
@@ -33,6 +35,7 @@ def cache(tmp_path, monkeypatch) -> SimpleNamespace:
     folder = tmp_path / "numba-cache"
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(folder))
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(folder))
+    monkeypatch.setattr(first_run, "marker_path", MARKER_PATH)
     compiled: list = []
     monkeypatch.setattr(first_run, "compile_run", compiled.append)
     return SimpleNamespace(folder=folder, compiled=compiled)
@@ -45,10 +48,10 @@ def _said():
 
 def test_marker_written_once_the_run_has_compiled_and_the_line_shown_once(cache):
     lines, say = _said()
-    first = FirstRun(say)  # no marker: the line, at once (before any kernel loads)
-    assert lines == [COMPILE_LINE]
+    first = FirstRun(say)  # no marker: nothing said until the run is known (it may be invalid)
+    assert lines == []
     first.compile(FIXED)
-    assert cache.compiled == [FIXED]
+    assert lines == [COMPILE_LINE] and cache.compiled == [FIXED]
     assert not first_run.marker_path().exists()  # written once the run has used them
     first.done(FIXED)
     marker = first_run.marker_path()
@@ -99,11 +102,12 @@ def test_a_stale_key_deletes_hydroarm_cache_files_before_compiling(cache):
     marker = first_run.marker_path()
     data = json.loads(marker.read_text(encoding="utf-8"))
     marker.write_text(json.dumps({**data, "key": "0" * 64}), encoding="utf-8")  # stale
-    first = FirstRun(say)
-    assert lines == [COMPILE_LINE]
+    first = FirstRun(say)  # deleted before anything loads
     assert not any(f.exists() for f in ours)
     assert all(f.is_file() for f in others)
     assert not marker.exists() and first.runs == set()
+    first.compile(FIXED)
+    assert lines == [COMPILE_LINE] and cache.compiled == [FIXED]
 
 
 def test_the_key_follows_the_compiled_modules_source_only(tmp_path):

@@ -9,8 +9,9 @@ JSON file written once the kernels of a run are compiled, holding :func:`cache_k
 hydroarm's version, Numba's, and a hash of the source of every compiled module (those that
 import hydroarm.jit, and hydroarm.jit itself, whose options the cache does not record either).
 When the marker is missing or its key differs, hydroarm's ``*.nbi``/``*.nbc`` files are
-deleted (:func:`clear_stale`) before anything compiles, the command says in one line on
-stderr that it compiles the kernels once (:data:`COMPILE_LINE`), and :func:`compile_run`
+deleted (:func:`clear_stale`) before anything loads; once the scenario is read, the command
+says in one line on stderr that it compiles the kernels once (:data:`COMPILE_LINE`), and
+:func:`compile_run`
 compiles the run's two independent parts side by side: the integration loop in this process
 and the post-processing (inverse and forward dynamics, the fluid's breakdown) in a forked
 process, each on a two-sample version of the run; both write Numba's cache, and the run then
@@ -116,26 +117,22 @@ def write_marker(runs: Iterable[str], package: Path = PACKAGE) -> Path:
 
 class FirstRun:
     """The first-run steps of a command that runs a scenario. Made before any kernel loads:
-    when the marker is missing or stale, ``say(COMPILE_LINE)`` and the stale cache files are
-    deleted. ``compile(sc)`` then compiles the run's kernels side by side when the marker does
-    not list its kind (saying so if not yet said), and ``done(sc)`` adds the kind to the
-    marker once the run has used them."""
+    when the marker is missing or stale, the stale cache files are deleted. ``compile(sc)``
+    then, when the marker does not list the run's kind, says COMPILE_LINE and compiles the
+    run's kernels side by side (compile_run); ``done(sc)`` adds the kind to the marker once the
+    run has used them. An invalid scenario (no compile) says nothing."""
 
     def __init__(self, say: Callable[[str], None], package: Path = PACKAGE):
         self.say, self.package = say, package
         runs = compiled_runs(package)
-        self.said = runs is None
         if runs is None:
-            say(COMPILE_LINE)
             clear_stale(package)
         self.runs: set[str] = runs or set()
 
     def compile(self, sc) -> None:
         if run_kind(sc) in self.runs:
             return
-        if not self.said:
-            self.say(COMPILE_LINE)
-            self.said = True
+        self.say(COMPILE_LINE)
         compile_run(sc)
 
     def done(self, sc) -> None:

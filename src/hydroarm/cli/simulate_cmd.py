@@ -192,7 +192,7 @@ def simulate_command(
         loading = None if pool is None else pool.submit(_load_scenario, scenario, overrides)
         if pool is not None:
             pool.submit(sim_plots.figure_modules)
-        first = FirstRun(note)  # the marker missing or stale: say so, delete stale caches
+        first = FirstRun(note)  # the marker missing or stale: stale caches deleted
         warm_kernels()
         sc = None
         with contextlib.suppress(Exception):  # an invalid file is read again here to report it
@@ -207,7 +207,7 @@ def simulate_command(
         if plots and pool is not None:
             with contextlib.suppress(RuntimeError):  # a broken pool
                 preparing = sim_plots.prepare_figures(pool, sc.model.dof, figures, sc.duration)
-        first.compile(sc)  # a kind of run not compiled yet: its loop and post-processing
+        first.compile(sc)  # a kind of run not compiled yet: one line, then compiled
         bar = _ProgressBar(f"simulating {sc.name}", enabled=not as_json)
         try:
             result = simulate(sc, progress=bar)
