@@ -50,23 +50,44 @@ _USES_JIT = re.compile(r"^\s*from hydroarm\.jit import", re.MULTILINE)
 def compiled_modules(package: Path = PACKAGE) -> list[Path]:
     """The source files whose functions Numba compiles and caches: ``jit.py`` and every
     module that imports it, sorted."""
-    found = {package / "jit.py"}
-    for path in package.rglob("*.py"):
-        if _USES_JIT.search(path.read_text(encoding="utf-8")):
-            found.add(path)
-    return sorted(found)
+    return sorted(_compiled_sources(package))
+
+
+def _compiled_sources(package: Path) -> dict[Path, bytes]:
+    """compiled_modules' files and their bytes (a few ms: every module read once)."""
+    found = {package / "jit.py": (package / "jit.py").read_bytes()}
+    for root, dirs, files in os.walk(package):
+        dirs[:] = [d for d in dirs if d != "__pycache__"]  # Numba's cache: hundreds of files
+        for name in files:
+            if name.endswith(".py"):
+                with open(os.path.join(root, name), "rb") as f:  # os, not pathlib: 3× faster
+                    data = f.read()
+                if b"from hydroarm.jit import" in data and _USES_JIT.search(data.decode()):
+                    found[Path(root, name)] = data
+    return found
 
 
 def cache_key(package: Path = PACKAGE) -> str:
-    """hydroarm's version, Numba's, and a SHA-256 of every compiled module's path and source:
-    the key the marker holds."""
-    from importlib.metadata import version
-
-    h = hashlib.sha256(f"hydroarm {__version__}; numba {version('numba')}".encode())
-    for path in compiled_modules(package):
+    """A SHA-256 of hydroarm's version, Numba's (its version file), and every compiled
+    module's path and source: the key the marker holds."""
+    h = hashlib.sha256(f"hydroarm {__version__}; numba ".encode())
+    h.update(_numba_version_file().read_bytes() + b"\0")
+    sources = _compiled_sources(package)
+    for path in sorted(sources):
         h.update(path.relative_to(package).as_posix().encode() + b"\0")
-        h.update(path.read_bytes() + b"\0")
+        h.update(sources[path] + b"\0")
     return h.hexdigest()
+
+
+def _numba_version_file() -> Path:
+    """Numba's version file (its ``_version.py``, else its ``__init__.py``), found without
+    importing Numba (importlib.metadata costs ≈ 0.1-0.3 s at start-up)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("numba")
+    folder = Path(spec.origin).parent  # type: ignore[union-attr, arg-type]
+    version = folder / "_version.py"
+    return version if version.is_file() else folder / "__init__.py"
 
 
 def marker_path(package: Path = PACKAGE) -> Path:
