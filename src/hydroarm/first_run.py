@@ -2,23 +2,24 @@
 
 Every compiled function is cached by Numba on disk (``cache=True``, hydroarm.jit). Numba checks
 a cached function against its *own* source file only: after an edit of a kernel, the cached
-machine code of the functions in other files that call it (the loop, the batch entry points)
-is loaded as it was. hydroarm therefore keeps a marker of its own next to Numba's cache
+machine code of the functions in other files that call it (the loop, the batch entry points) is
+loaded as it was. hydroarm therefore keeps a marker of its own next to Numba's cache
 (:func:`marker_path`: the package's ``__pycache__``, or ``NUMBA_CACHE_DIR`` when set), a small
-JSON file written once the kernels of a run are compiled, holding :func:`cache_key`:
-hydroarm's version, Numba's, and a hash of the source of every compiled module (those that
-import hydroarm.jit, and hydroarm.jit itself, whose options the cache does not record either).
-When the marker is missing or its key differs, hydroarm's ``*.nbi``/``*.nbc`` files are
-deleted (:func:`clear_stale`) before anything loads; once the scenario is read, the command
-says in one line on stderr that it compiles the kernels once (:data:`COMPILE_LINE`), and
-:func:`compile_run`
-compiles the run's two independent parts side by side: the integration loop in this process
-and the post-processing (inverse and forward dynamics, the fluid's breakdown) in a forked
-process, each on a two-sample version of the run; both write Numba's cache, and the run then
-finds its kernels compiled. Later runs find the marker and load the cache.
+JSON file written once the kernels of a run are compiled, holding :func:`cache_key`: hydroarm's
+version, Numba's, and a hash of the source of every compiled module (those that import
+hydroarm.jit, and hydroarm.jit itself, whose options the cache does not record either). When
+the marker is missing or its key differs, hydroarm's ``*.nbi``/``*.nbc`` files are deleted
+(:func:`clear_stale`) before anything loads; once the scenario is read, the command says in one
+line on stderr that it compiles the kernels once (:data:`COMPILE_LINE`), and
+:func:`compile_run` compiles the run's two independent parts side by side: the integration loop
+in this process and the post-processing (inverse and forward dynamics, the fluid's breakdown)
+in a forked process, each on a two-sample version of the run; both write Numba's cache, and the
+run then finds its kernels compiled. The marker lists the kinds of run compiled (run_kind): a
+new kind compiles the same way, without deleting anything. Later runs find the marker and load
+the cache.
 
 This module imports neither Numba nor the kernels on the path of a run whose marker is
-current (:func:`compiled_runs`: one hash of the sources, ≈ 1 ms).
+current (:func:`compiled_runs`: the compiled modules read and hashed, a few ms).
 """
 
 from __future__ import annotations
@@ -160,7 +161,8 @@ class FirstRun:
         kind = run_kind(sc)
         if kind not in self.runs:
             self.runs.add(kind)
-            write_marker(self.runs, self.package)
+            with contextlib.suppress(OSError):  # unwritable: the next run says the line again
+                write_marker(self.runs, self.package)
 
 
 def cache_folders(files: Iterable[Path]) -> set[Path]:
@@ -204,9 +206,9 @@ def clear_stale(package: Path = PACKAGE) -> int:
     """Delete hydroarm's Numba cache files (stale_files) and the marker; returns how many
     cache files were deleted."""
     files = stale_files(package)
-    for path in files:
-        path.unlink(missing_ok=True)
-    marker_path(package).unlink(missing_ok=True)
+    for path in [*files, marker_path(package)]:
+        with contextlib.suppress(OSError):  # a file Numba cannot replace either: it recompiles
+            path.unlink(missing_ok=True)
     return len(files)
 
 
