@@ -239,3 +239,41 @@ def test_compile_kernels_keeps_the_marker(cache, monkeypatch):
     ours, _ = _fake_cache_files()
     warmup.compile_kernels()  # the marker current: nothing deleted
     assert all(f.is_file() for f in ours)
+
+
+def _tiny_module(tmp_path: Path, name: str, monkeypatch):
+    """A module of one function compiled with hydroarm.jit's options (cache=True), imported
+    under ``name`` (Numba's cached functions refer to their module by name)."""
+    src = tmp_path / f"{name}.py"
+    src.write_text(
+        "from hydroarm.jit import jit\n\n\n@jit\ndef twice(x):\n    return 2.0 * x\n",
+        encoding="utf-8",
+    )
+    spec = importlib.util.spec_from_file_location(name, src)
+    module = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, name, module)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_parallel_compiles_of_one_function_keep_its_cache_index_whole(cache, tmp_path, monkeypatch):
+    """Two processes compiling two signatures of one function (run_in_parallel, Numba's cache
+    writes locked): its index names both, each its own data file, each loading as itself."""
+    import pickle
+
+    import numpy as np
+
+    module = _tiny_module(tmp_path, "tiny_parallel_nb", monkeypatch)
+    first_run.run_in_parallel([lambda: module.twice(1.5), lambda: module.twice(np.int64(3))])
+    assert first_run.marker_path().with_name("hydroarm-kernels.lock").is_file()
+    (index,) = first_run.cache_folders([Path(module.__file__)])
+    (nbi,) = index.glob("tiny_parallel_nb.twice-*.nbi")
+    with open(nbi, "rb") as f:
+        pickle.load(f)  # Numba's version
+        _, overloads = pickle.loads(f.read())
+    assert len(overloads) == 2 and len(set(overloads.values())) == 2
+    fresh = _tiny_module(tmp_path, "tiny_parallel_nb", monkeypatch)  # a new dispatcher
+    assert fresh.twice(1.5) == 3.0 and fresh.twice(np.int64(3)) == 6.0
+    assert sorted(str(s) for s in fresh.twice.stats.cache_hits) == sorted(
+        str(s) for s in fresh.twice.signatures
+    )

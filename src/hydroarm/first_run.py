@@ -219,18 +219,49 @@ def run_in_parallel(jobs: list[Callable[[], None]]) -> None:
     lost: the run compiles what is still missing itself."""
     import multiprocessing
 
-    forked, here = [], jobs
-    if "fork" in multiprocessing.get_all_start_methods():
-        ctx = multiprocessing.get_context("fork")
-        for job in jobs[1:]:
-            p = ctx.Process(target=_quiet, args=(job,), daemon=True)
+    if "fork" not in multiprocessing.get_all_start_methods():
+        for job in jobs:
+            _quiet(job)
+        return
+    ctx = multiprocessing.get_context("fork")
+    with cache_writes_locked(marker_path().with_name("hydroarm-kernels.lock")):
+        forked = [ctx.Process(target=_quiet, args=(job,), daemon=True) for job in jobs[1:]]
+        for p in forked:
             p.start()
-            forked.append(p)
-        here = jobs[:1]
-    for job in here:
-        _quiet(job)
-    for p in forked:
-        p.join()
+        _quiet(jobs[0])
+        for p in forked:
+            p.join()
+
+
+@contextlib.contextmanager
+def cache_writes_locked(lock: Path):
+    """Numba's cache writes serialised across processes by an exclusive lock on the file
+    ``lock`` (the processes forked meanwhile inherit it). Numba adds an entry to a function's
+    index by reading it, naming the entry's data file by its count and writing both; two
+    processes adding two signatures of one callee at once (the loop's and the post-processing's
+    ``rnea_core``) can interleave, and the index then names the other's data file. Without
+    Numba's ``IndexDataCacheFile.save`` (another Numba release), nothing is locked."""
+    import fcntl
+
+    from numba.core import caching
+
+    cls = getattr(caching, "IndexDataCacheFile", None)
+    save = getattr(cls, "save", None)
+    if save is None:
+        yield
+        return
+
+    def locked_save(self, key, data):
+        with open(lock, "a") as f:
+            fcntl.flock(f, fcntl.LOCK_EX)  # released when the file closes
+            return save(self, key, data)
+
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    cls.save = locked_save
+    try:
+        yield
+    finally:
+        cls.save = save
 
 
 def _quiet(job: Callable[[], None]) -> None:
@@ -296,6 +327,7 @@ __all__ = [
     "compile_run",
     "compiled_modules",
     "FirstRun",
+    "cache_writes_locked",
     "compiled_runs",
     "run_kind",
     "marker_path",
