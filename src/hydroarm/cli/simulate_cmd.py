@@ -173,6 +173,9 @@ def simulate_command(
     then is written all the same. A fixed-step run too stiff for its step (a joint's friction,
     damping or gains over its inertia beyond the integrator's stability bound) is refused with
     the joint, the term and the fixes, unless --force.
+
+    The first run compiles the simulation kernels once (one line on stderr says so); later
+    runs load them from Numba's cache.
     """
     from hydroarm.first_run import FirstRun
     from hydroarm.sim.simulate import SimulationError, simulate, warm_kernels
