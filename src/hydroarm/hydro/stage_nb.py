@@ -91,21 +91,19 @@ def white_speed(s, g, w1, w2):
 
 
 @kernel
-def strip_drag(fl, k, gx, gy, gz, cn, ca, nu):
-    """(fx, fy, fz, |w_n|): the drag force of one strip of segment k, link coordinates, for
-    its velocity relative to the water w = (gx, gy, gz): −cn C_d(Re)|w_n| w_n − ca |w_a| w_a e,
-    cn = ½ ρ κ D ds and ca = ½ ρ π D C_f ds."""
-    ex, ey, ez = fl.e[k, 0], fl.e[k, 1], fl.e[k, 2]
+def strip_drag(gx, gy, gz, ex, ey, ez, kind, cd, wg, w1, w2, TRE, TCD, t0, t1, D, cn, ca, nu):
+    """(fx, fy, fz, |w_n|): the drag force of one strip of a segment (axis e, C_d kind and
+    constant, White's g, w1, w2, its table rows [t0, t1) of TRE/TCD, diameter D; fields of
+    hydro/fluid_arrays.py), link coordinates, for its velocity relative to the water w =
+    (gx, gy, gz): −cn C_d(Re)|w_n| w_n − ca |w_a| w_a e, cn = ½ ρ κ D ds, ca = ½ ρ π D C_f ds.
+    Scalars and the two tables only: called per strip."""
     ga = gx * ex + gy * ey + gz * ez
     nx, ny, nz = gx - ga * ex, gy - ga * ey, gz - ga * ez
     sp = math.sqrt(nx * nx + ny * ny + nz * nz)
-    if fl.kind[k] == 0.0 and fl.wg[k] > 0.0:
-        cds = white_speed(sp, fl.wg[k], fl.w1[k], fl.w2[k])
+    if kind == 0 and wg > 0.0:
+        cds = white_speed(sp, wg, w1, w2)
     else:
-        cds = cd_speed(
-            int(fl.kind[k]), fl.cd[k], fl.TRE, fl.TCD, int(fl.t0[k]), int(fl.t1[k]), sp,
-            fl.D[k], nu,
-        )  # fmt: skip
+        cds = cd_speed(kind, cd, TRE, TCD, t0, t1, sp, D, nu)
     c = -cn * cds
     fa = -ca * abs(ga) * ga
     return c * nx + fa * ex, c * ny + fa * ey, c * nz + fa * ez, sp
@@ -204,25 +202,22 @@ def _to_link(Rw, x, out):
 
 
 @kernel
-def _flow_link(fl, Rw, pw, px, py, pz, t):
-    """fl.ul, fl.dul = the flow's velocity and acceleration at link point p, link coords."""
+def _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, px, py, pz, t):
+    """ul, dul (3,) = the flow's velocity and acceleration at link point p, link coordinates,
+    for a link at world pose (Rw, pw); uw, duw (3,) scratch (world)."""
     xw, yw, zw = _world_point(Rw, pw, px, py, pz)
-    flow_at(xw, yw, zw, t, fl.FLOW, fl.uw, fl.duw)
-    _to_link(Rw, fl.uw, fl.ul)
-    _to_link(Rw, fl.duw, fl.dul)
+    flow_at(xw, yw, zw, t, FLOW, uw, duw)
+    _to_link(Rw, uw, ul)
+    _to_link(Rw, duw, dul)
 
 
 @kernel
-def segment_wet_interval(fl, k, Rw, pw, t):
-    """(s0, s1): the wetted part of segment k of a link at world pose (Rw, pw), as fractions
-    of its length."""
-    L = fl.L[k]
-    p0x, p0y, p0z = fl.p0[k, 0], fl.p0[k, 1], fl.p0[k, 2]
+def segment_wet_interval(p0x, p0y, p0z, ex, ey, ez, L, Rw, pw, t, FLOW):
+    """(s0, s1): the wetted part of the segment from link point p0 along e for L of a link at
+    world pose (Rw, pw), as fractions of its length."""
     ax, ay, az = _world_point(Rw, pw, p0x, p0y, p0z)
-    bx, by, bz = _world_point(
-        Rw, pw, p0x + L * fl.e[k, 0], p0y + L * fl.e[k, 1], p0z + L * fl.e[k, 2]
-    )
-    return wet_interval(ax, ay, az, bx, by, bz, t, fl.FLOW)
+    bx, by, bz = _world_point(Rw, pw, p0x + L * ex, p0y + L * ey, p0z + L * ez)
+    return wet_interval(ax, ay, az, bx, by, bz, t, FLOW)
 
 
 @kernel
@@ -260,7 +255,10 @@ def link_wet_added_mass(fl, i, Rw, pw, t, dM):
         L = fl.L[k]
         if L == 0.0 or fl.D[k] == 0.0:
             continue
-        s0, s1 = segment_wet_interval(fl, k, Rw, pw, t)
+        s0, s1 = segment_wet_interval(
+            fl.p0[k, 0], fl.p0[k, 1], fl.p0[k, 2], fl.e[k, 0], fl.e[k, 1], fl.e[k, 2], L,
+            Rw, pw, t, fl.FLOW,
+        )  # fmt: skip
         if s1 <= s0:
             continue
         for gk in range(2):
@@ -357,6 +355,8 @@ def _uniform_link(fl, i, v, gi, u0, u1, u2, d0, d1, d2, f, terms, FT, FP):
         p0x, p0y, p0z = fl.p0[k, 0], fl.p0[k, 1], fl.p0[k, 2]
         cn = 0.5 * rho * D * fl.kappa[k] * L
         ca = 0.5 * rho * math.pi * D * fl.skin[k] * L
+        kind, cdc, t0, t1 = int(fl.kind[k]), fl.cd[k], int(fl.t0[k]), int(fl.t1[k])
+        wg, wh1, wh2 = fl.wg[k], fl.w1[k], fl.w2[k]
         q0 = int(fl.qoff[k])
         spmax = 0.0
         for j in range(q0, q0 + int(fl.npts[k])):
@@ -364,7 +364,10 @@ def _uniform_link(fl, i, v, gi, u0, u1, u2, d0, d1, d2, f, terms, FT, FP):
             wgt = fl.QP[j, 1]
             px, py, pz = p0x + s * ex, p0y + s * ey, p0z + s * ez
             gx, gy, gz = point_velocity(rx, ry, rz, w0, w1, w2, px, py, pz)
-            fx, fy, fz, sp = strip_drag(fl, k, gx, gy, gz, cn * wgt, ca * wgt, nu)
+            fx, fy, fz, sp = strip_drag(
+                gx, gy, gz, ex, ey, ez, kind, cdc, wg, wh1, wh2, fl.TRE, fl.TCD, t0, t1, D,
+                cn * wgt, ca * wgt, nu,
+            )  # fmt: skip
             f0 += py * fz - pz * fy
             f1 += pz * fx - px * fz
             f2 += px * fy - py * fx
@@ -445,7 +448,8 @@ def _field_link(fl, i, v, gi, t, f, dM, terms, FT, FP):
     nu = ENV[E_NU]
     am = ENV[E_AM] != 0.0
     Rw, pw = fl.Rw[i], fl.pw[i]
-    TT, PP, ul, dul = fl.TT, fl.PP, fl.ul, fl.dul
+    TT, PP, ul, dul, uw, duw, FLOW = fl.TT, fl.PP, fl.ul, fl.dul, fl.uw, fl.duw, fl.FLOW
+    TRE, TCD = fl.TRE, fl.TCD
     for r in range(NTERMS):
         for c in range(6):
             TT[r, c] = 0.0
@@ -465,7 +469,7 @@ def _field_link(fl, i, v, gi, t, f, dM, terms, FT, FP):
             continue
         ex, ey, ez = fl.e[k, 0], fl.e[k, 1], fl.e[k, 2]
         p0x, p0y, p0z = fl.p0[k, 0], fl.p0[k, 1], fl.p0[k, 2]
-        s0, s1 = segment_wet_interval(fl, k, Rw, pw, t)
+        s0, s1 = segment_wet_interval(p0x, p0y, p0z, ex, ey, ez, L, Rw, pw, t, FLOW)
         A = 0.25 * math.pi * D * D
         rv = rho * A * L
         vfull += rv
@@ -485,18 +489,23 @@ def _field_link(fl, i, v, gi, t, f, dM, terms, FT, FP):
         # strips on the wetted part: drag and the Morison fluid-acceleration force
         cn = 0.5 * rho * D * fl.kappa[k] * Lw
         ca = 0.5 * rho * math.pi * D * fl.skin[k] * Lw
+        kind, cdc, t0, t1 = int(fl.kind[k]), fl.cd[k], int(fl.t0[k]), int(fl.t1[k])
+        wg, wh1, wh2 = fl.wg[k], fl.w1[k], fl.w2[k]
         q0 = int(fl.qoff[k])
         remax = fl.REMAX[k]
         for j in range(q0, q0 + int(fl.npts[k])):
             s = L * (s0 + (s1 - s0) * fl.QP[j, 0])
             wgt = fl.QP[j, 1]
             px, py, pz = p0x + s * ex, p0y + s * ey, p0z + s * ez
-            _flow_link(fl, Rw, pw, px, py, pz, t)
+            _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, px, py, pz, t)
             if ENV[E_DRAG] != 0.0:
                 gx = v[3] - ul[0] + wy * pz - wz * py
                 gy = v[4] - ul[1] + wz * px - wx * pz
                 gz = v[5] - ul[2] + wx * py - wy * px
-                fx, fy, fz, sp = strip_drag(fl, k, gx, gy, gz, cn * wgt, ca * wgt, nu)
+                fx, fy, fz, sp = strip_drag(
+                    gx, gy, gz, ex, ey, ez, kind, cdc, wg, wh1, wh2, TRE, TCD, t0, t1, D,
+                    cn * wgt, ca * wgt, nu,
+                )  # fmt: skip
                 if nu > 0.0:
                     re = sp * D / nu
                     if re > remax:
@@ -520,7 +529,7 @@ def _field_link(fl, i, v, gi, t, f, dM, terms, FT, FP):
         if am and ENV[E_MUNK] == 0.0:
             # the wetted part's Munk couple w_m × (L_w m'_A w_m), w_m at its middle
             mx, my, mz = p0x + sm * ex, p0y + sm * ey, p0z + sm * ez
-            _flow_link(fl, Rw, pw, mx, my, mz, t)
+            _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, mx, my, mz, t)
             gx = v[3] - ul[0] + wy * mz - wz * my
             gy = v[4] - ul[1] + wz * mx - wx * mz
             gz = v[5] - ul[2] + wx * my - wy * mx
@@ -552,7 +561,7 @@ def _field_link(fl, i, v, gi, t, f, dM, terms, FT, FP):
         _add_point_force(TT[T_BUOYANCY], cx, cy, cz, -rv * gi[0], -rv * gi[1], -rv * gi[2])
     if am:
         # the velocity terms with the flow at the wetted part's centre of buoyancy
-        _flow_link(fl, Rw, pw, cx, cy, cz, t)
+        _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, cx, cy, cz, t)
         PP[P_FLOW] += _kirchhoff_terms(
             dM, v, ul[0], ul[1], ul[2], AMC, TT[T_ADDED_MASS_VELOCITY], fl.x6, fl.y6
         )
