@@ -188,7 +188,9 @@ def fluid_terms(model: Model, env, Tw: np.ndarray, V: np.ndarray, t: float) -> d
                 powers[i, 0] -= np.sum(F * g)
                 powers[i, 1] += np.sum(F * ul)
                 remax[k] = sp.max() * D / nu if nu > 0 else 0.0
-            Ffa = rho * A * ds[:, None] * (dul - (dul @ e)[:, None] * e) + ds[:, None] * (dul @ sg["mA"].T)
+            Ffa = rho * A * ds[:, None] * (dul - (dul @ e)[:, None] * e) + ds[:, None] * (
+                dul @ sg["mA"].T
+            )
             terms[i, FA] += np.concatenate([np.cross(pts, Ffa).sum(0), Ffa.sum(0)])
             if env.added_mass and not env.munk_moment:
                 mid = p0 + sm * e

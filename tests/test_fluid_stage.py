@@ -9,12 +9,11 @@ import math
 
 import numpy as np
 import pytest
-from fluid_reference import fluid_terms
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_hydro_field import rod
 
 import hydroarm
+from fluid_reference import fluid_terms
 from hydroarm import Environment
 from hydroarm.base_motion import ConstantAcceleration, as_base_motion
 from hydroarm.dynamics.api import base_array
@@ -44,6 +43,7 @@ from hydroarm.hydro.stage_nb import (
 from hydroarm.hydro.wrench_nb import FL_G, FL_LEN, FL_U, FL_UD, FL_V, fluid_wrenches
 from hydroarm.kinematics.fk import chain_frames
 from hydroarm.model.random import random_model
+from test_hydro_field import rod
 
 SEED = hydroarm.load_model("seed")
 SEA = Environment.seawater()
@@ -337,3 +337,30 @@ def test_override_buoyancy_is_continuous_as_the_link_goes_under():
     lever = OFFSET[0] * math.cos(q) + OFFSET[2] * math.sin(q)
     assert SEA.density * 9.81 * V_FACTOR * math.pi * D**2 / 4 * L * lever > 100 * slope * h
     assert tau[-1] == pytest.approx(_rod_fluid_torque(q, qd, SEA, None), rel=0, abs=1e-12)
+
+
+@pytest.mark.parametrize("munk", [True, False])
+def test_hydrodynamics_doc_stage_worked_example(munk):
+    """docs/hydrodynamics.md, "The fluid stage": a rod at rest, axis horizontal, in a current
+    at 30° to it: T_ADDED_MASS_CORIOLIS is the Munk couple ρπr²L U² sin θ cos θ = 0.130849
+    N·m, normal to the axis and the current; zero with the Munk moment off."""
+    from hydroarm.hydro.stage_nb import T_ADDED_MASS_CORIOLIS
+
+    th = math.radians(30.0)
+    s = run_stage(rod(L, D, cd=None), SEA, [0.0], [0.0])
+    R = s["Tw"][0, :3, :3]
+    e = R @ [1.0, 0.0, 0.0]  # the axis, world
+    assert abs(e[2]) < 1e-15
+    u_w = 0.5 * (math.cos(th) * e + math.sin(th) * np.cross([0.0, 0.0, 1.0], e))
+    env = SEA.with_(current=tuple(u_w), munk_moment=munk)
+    f = run_stage(rod(L, D, cd=None), env, [0.0], [0.0])["FT"][0, T_ADDED_MASS_CORIOLIS]
+    np.testing.assert_allclose(f[3:], 0.0, atol=1e-15)
+    if not munk:
+        np.testing.assert_allclose(f, 0.0, atol=1e-15)
+        return
+    couple = R @ f[:3]
+    assert np.linalg.norm(couple) == pytest.approx(
+        SEA.density * math.pi * (D / 2) ** 2 * L * 0.25 * math.sin(th) * math.cos(th), rel=1e-12
+    )
+    assert round(float(np.linalg.norm(couple)), 6) == 0.130849
+    assert abs(couple @ e) < 1e-14 and abs(couple @ u_w) < 1e-14

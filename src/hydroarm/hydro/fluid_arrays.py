@@ -94,7 +94,7 @@ class FluidModel(NamedTuple):
 
     MA: np.ndarray
     MFK: np.ndarray
-    rhoV: np.ndarray
+    rhoV: np.ndarray  # noqa: N815 (ρV, the name of the formulas)
     cob: np.ndarray
     seg0: np.ndarray
     seg1: np.ndarray
