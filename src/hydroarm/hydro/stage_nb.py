@@ -282,119 +282,23 @@ def fluid_inertia(fl, parent, base, R, p, Iadd):
 
 
 @kernel
-def _uniform_link(fl, i, v, gi, u0, u1, u2, d0, d1, d2, f, terms, FT, FP):
-    """f (6,) += f_h of link i in a uniform current u with rate u̇ (link coordinates), with
-    the constant M_A in the arm's inertia; FT, FP (NTERMS, 6), (NPOWER,) its terms if
-    ``terms``. Updates REMAX."""
-    ENV = fl.ENV
-    rho = ENV[E_RHO]
-    nu = ENV[E_NU]
-    am = ENV[E_AM] != 0.0
-    munk_off = am and ENV[E_MUNK] == 0.0
-    MA = fl.MA[i]
+def _uniform_terms(MA, MFK, v, u0, u1, u2, d0, d1, d2, am, drag, munk, FT, FP, x, h):
+    """FT (NTERMS, 6), FP (NPOWER,): the terms and powers of a link in a uniform current u with
+    rate u̇ (link coordinates), its buoyancy already in FT[T_BUOYANCY], its drag wrench
+    ``drag`` (6-tuple) and Munk couples ``munk`` (3-tuple) summed by the caller; x, h (6,)
+    scratch."""
     w0, w1, w2 = v[0], v[1], v[2]
-    v0, v1, v2 = v[3], v[4], v[5]
-    rx, ry, rz = v0 - u0, v1 - u1, v2 - u2
-    o0 = o1 = o2 = o3 = o4 = o5 = 0.0
-    flow = u0 != 0.0 or u1 != 0.0 or u2 != 0.0
-    accel = d0 != 0.0 or d1 != 0.0 or d2 != 0.0
-    if am and (flow or accel):
-        # still water: every added-mass term is in the augmented inertia (nothing to add).
-        # M_A [0; u̇ + u × ω] + v ×* M_A v − v_r ×* M_A v_r, the last two as
-        # v ×* c + [0; u] ×* (h − c), c = M_A [0; u], h = M_A v, [0; u] ×* [n; f] = [u × f; 0]
-        y0, y1, y2, y3, y4, y5 = _lin(
-            MA, d0 + u1 * w2 - u2 * w1, d1 + u2 * w0 - u0 * w2, d2 + u0 * w1 - u1 * w0
-        )
-        c0, c1, c2, c3, c4, c5 = _lin(MA, u0, u1, u2)
-        e3 = MA[3, 0] * w0 + MA[3, 1] * w1 + MA[3, 2] * w2 + MA[3, 3] * rx + MA[3, 4] * ry
-        e4 = MA[4, 0] * w0 + MA[4, 1] * w1 + MA[4, 2] * w2 + MA[4, 3] * rx + MA[4, 4] * ry
-        e5 = MA[5, 0] * w0 + MA[5, 1] * w1 + MA[5, 2] * w2 + MA[5, 3] * rx + MA[5, 4] * ry
-        e3 += MA[3, 5] * rz
-        e4 += MA[4, 5] * rz
-        e5 += MA[5, 5] * rz
-        o0 += y0 + w1 * c2 - w2 * c1 + v1 * c5 - v2 * c4 + u1 * e5 - u2 * e4
-        o1 += y1 + w2 * c0 - w0 * c2 + v2 * c3 - v0 * c5 + u2 * e3 - u0 * e5
-        o2 += y2 + w0 * c1 - w1 * c0 + v0 * c4 - v1 * c3 + u0 * e4 - u1 * e3
-        o3 += y3 + w1 * c5 - w2 * c4
-        o4 += y4 + w2 * c3 - w0 * c5
-        o5 += y5 + w0 * c4 - w1 * c3
-    if accel:
-        # Froude-Krylov: M_FK [0; u̇]
-        y0, y1, y2, y3, y4, y5 = _lin(fl.MFK[i], d0, d1, d2)
-        o0 += y0
-        o1 += y1
-        o2 += y2
-        o3 += y3
-        o4 += y4
-        o5 += y5
-    b0 = b1 = b2 = b3 = b4 = b5 = 0.0
-    if ENV[E_BUOY] != 0.0:
-        rv = fl.rhoV[i]
-        b3, b4, b5 = -rv * gi[0], -rv * gi[1], -rv * gi[2]
-        cx, cy, cz = fl.cob[i, 0], fl.cob[i, 1], fl.cob[i, 2]
-        b0, b1, b2 = cy * b5 - cz * b4, cz * b3 - cx * b5, cx * b4 - cy * b3
-    m0 = m1 = m2 = 0.0  # the Munk couples added back
-    f0 = f1 = f2 = f3 = f4 = f5 = 0.0  # drag
-    drag = ENV[E_DRAG] != 0.0
-    for k in range(int(fl.seg0[i]), int(fl.seg1[i])):
-        if munk_off:
-            px, py, pz = fl.mid[k, 0], fl.mid[k, 1], fl.mid[k, 2]
-            gx, gy, gz = point_velocity(rx, ry, rz, w0, w1, w2, px, py, pz)
-            mA = fl.LmA[k]
-            hx = mA[0, 0] * gx + mA[0, 1] * gy + mA[0, 2] * gz
-            hy = mA[1, 0] * gx + mA[1, 1] * gy + mA[1, 2] * gz
-            hz = mA[2, 0] * gx + mA[2, 1] * gy + mA[2, 2] * gz
-            m0 += gy * hz - gz * hy
-            m1 += gz * hx - gx * hz
-            m2 += gx * hy - gy * hx
-        L = fl.L[k]
-        D = fl.D[k]
-        if not drag or L == 0.0 or D == 0.0:
-            continue
-        ex, ey, ez = fl.e[k, 0], fl.e[k, 1], fl.e[k, 2]
-        p0x, p0y, p0z = fl.p0[k, 0], fl.p0[k, 1], fl.p0[k, 2]
-        cn = 0.5 * rho * D * fl.kappa[k] * L
-        ca = 0.5 * rho * math.pi * D * fl.skin[k] * L
-        kind, cdc, t0, t1 = int(fl.kind[k]), fl.cd[k], int(fl.t0[k]), int(fl.t1[k])
-        wg, wh1, wh2 = fl.wg[k], fl.w1[k], fl.w2[k]
-        q0 = int(fl.qoff[k])
-        spmax = 0.0
-        for j in range(q0, q0 + int(fl.npts[k])):
-            s = fl.QP[j, 0] * L
-            wgt = fl.QP[j, 1]
-            px, py, pz = p0x + s * ex, p0y + s * ey, p0z + s * ez
-            gx, gy, gz = point_velocity(rx, ry, rz, w0, w1, w2, px, py, pz)
-            fx, fy, fz, sp = strip_drag(
-                gx, gy, gz, ex, ey, ez, kind, cdc, wg, wh1, wh2, fl.TRE, fl.TCD, t0, t1, D,
-                cn * wgt, ca * wgt, nu,
-            )  # fmt: skip
-            f0 += py * fz - pz * fy
-            f1 += pz * fx - px * fz
-            f2 += px * fy - py * fx
-            f3 += fx
-            f4 += fy
-            f5 += fz
-            if sp > spmax:
-                spmax = sp
-        if nu > 0.0 and spmax * D / nu > fl.REMAX[k]:
-            fl.REMAX[k] = spmax * D / nu
-    f[0] += o0 + b0 + m0 + f0
-    f[1] += o1 + b1 + m1 + f1
-    f[2] += o2 + b2 + m2 + f2
-    f[3] += o3 + b3 + f3
-    f[4] += o4 + b4 + f4
-    f[5] += o5 + b5 + f5
-    if not terms:
-        return
-    # the split (module docstring), from the same inputs
+    rx, ry, rz = v[3] - u0, v[4] - u1, v[5] - u2
+    f0, f1, f2, f3, f4, f5 = drag
+    m0, m1, m2 = munk
     for r in range(NTERMS):
-        for c in range(6):
-            FT[r, c] = 0.0
-    B, DR = FT[T_BUOYANCY], FT[T_DRAG]
-    B[0], B[1], B[2], B[3], B[4], B[5] = b0, b1, b2, b3, b4, b5
+        if r != T_BUOYANCY:
+            for c in range(6):
+                FT[r, c] = 0.0
+    DR = FT[T_DRAG]
     DR[0], DR[1], DR[2], DR[3], DR[4], DR[5] = f0, f1, f2, f3, f4, f5
     FA, AMC, MAV = FT[T_FLUID_ACCELERATION], FT[T_ADDED_MASS_CORIOLIS], FT[T_ADDED_MASS_VELOCITY]
-    y0, y1, y2, y3, y4, y5 = _lin(fl.MFK[i], d0, d1, d2)
+    y0, y1, y2, y3, y4, y5 = _lin(MFK, d0, d1, d2)
     FA[0], FA[1], FA[2], FA[3], FA[4], FA[5] = y0, y1, y2, y3, y4, y5
     kirchhoff = 0.0
     if am:
@@ -405,7 +309,7 @@ def _uniform_link(fl, i, v, gi, u0, u1, u2, d0, d1, d2, f, terms, FT, FP):
         FA[3] += y3
         FA[4] += y4
         FA[5] += y5
-        kirchhoff = _kirchhoff_terms(MA, v, u0, u1, u2, AMC, MAV, fl.x6, fl.y6)
+        kirchhoff = _kirchhoff_terms(MA, v, u0, u1, u2, AMC, MAV, x, h)
         AMC[0] += m0
         AMC[1] += m1
         AMC[2] += m2
@@ -579,6 +483,15 @@ def _field_link(fl, i, v, gi, t, f, dM, terms, FT, FP):
 
 
 @kernel
+def _field_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP):
+    """fluid_stage in field mode (its arguments): the world poses, then link by link."""
+    link_poses(parent, R, p, base, True, fl.Rw, fl.pw)
+    for i in range(parent.shape[0]):
+        k = i if terms else 0
+        _field_link(fl, i, v[i], g[i], base[B_T], fext[i], Iadd[i], terms, FT[k], FP[k])
+
+
+@kernel
 def fluid_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP):
     """fext[i] (n, 6) += the fluid's f_h on every link i (module docstring); in field mode
     Iadd[i] (n, 6, 6) = M_A,wet and True, else False (Iadd untouched). fl the FluidModel
@@ -592,18 +505,20 @@ def fluid_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP):
         return False
     n = parent.shape[0]
     if ENV[E_FIELD] != 0.0:
-        link_poses(parent, R, p, base, True, fl.Rw, fl.pw)
-        for i in range(n):
-            k = i if terms else 0
-            _field_link(fl, i, v[i], g[i], base[B_T], fext[i], Iadd[i], terms, FT[k], FP[k])
+        _field_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP)
         return True
     U0, U1, U2 = base[B_U], base[B_U + 1], base[B_U + 2]
     D0, D1, D2 = base[B_UD], base[B_UD + 1], base[B_UD + 2]
     moving = U0 != 0.0 or U1 != 0.0 or U2 != 0.0 or D0 != 0.0 or D1 != 0.0 or D2 != 0.0
     if moving:
         link_poses(parent, R, p, base, False, fl.Rw, fl.pw)
+    rho = ENV[E_RHO]
+    nu = ENV[E_NU]
+    am = ENV[E_AM] != 0.0
+    munk_off = am and ENV[E_MUNK] == 0.0
+    drag = ENV[E_DRAG] != 0.0
     u0 = u1 = u2 = d0 = d1 = d2 = 0.0
-    for i in range(n):
+    for i in range(n):  # uniform flow: link i in the current u, u̇ (link coordinates)
         if moving:
             Ri = fl.Rw[i]
             u0 = Ri[0, 0] * U0 + Ri[1, 0] * U1 + Ri[2, 0] * U2
@@ -612,6 +527,113 @@ def fluid_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP):
             d0 = Ri[0, 0] * D0 + Ri[1, 0] * D1 + Ri[2, 0] * D2
             d1 = Ri[0, 1] * D0 + Ri[1, 1] * D1 + Ri[2, 1] * D2
             d2 = Ri[0, 2] * D0 + Ri[1, 2] * D1 + Ri[2, 2] * D2
-        k = i if terms else 0
-        _uniform_link(fl, i, v[i], g[i], u0, u1, u2, d0, d1, d2, fext[i], terms, FT[k], FP[k])
+        it = i if terms else 0
+        vi, gi, fi, FTi, FPi = v[i], g[i], fext[i], FT[it], FP[it]
+        MA = fl.MA[i]
+        w0, w1, w2 = vi[0], vi[1], vi[2]
+        v0, v1, v2 = vi[3], vi[4], vi[5]
+        rx, ry, rz = v0 - u0, v1 - u1, v2 - u2
+        o0 = o1 = o2 = o3 = o4 = o5 = 0.0
+        flow = u0 != 0.0 or u1 != 0.0 or u2 != 0.0
+        accel = d0 != 0.0 or d1 != 0.0 or d2 != 0.0
+        if am and (flow or accel):
+            # still water: every added-mass term is in the augmented inertia (nothing to add).
+            # M_A [0; u̇ + u × ω] + v ×* M_A v − v_r ×* M_A v_r, the last two as
+            # v ×* c + [0; u] ×* (h − c), c = M_A [0; u], h = M_A v, [0; u] ×* [n; f] = [u × f; 0]
+            y0, y1, y2, y3, y4, y5 = _lin(
+                MA, d0 + u1 * w2 - u2 * w1, d1 + u2 * w0 - u0 * w2, d2 + u0 * w1 - u1 * w0
+            )
+            c0, c1, c2, c3, c4, c5 = _lin(MA, u0, u1, u2)
+            e3 = MA[3, 0] * w0 + MA[3, 1] * w1 + MA[3, 2] * w2 + MA[3, 3] * rx + MA[3, 4] * ry
+            e4 = MA[4, 0] * w0 + MA[4, 1] * w1 + MA[4, 2] * w2 + MA[4, 3] * rx + MA[4, 4] * ry
+            e5 = MA[5, 0] * w0 + MA[5, 1] * w1 + MA[5, 2] * w2 + MA[5, 3] * rx + MA[5, 4] * ry
+            e3 += MA[3, 5] * rz
+            e4 += MA[4, 5] * rz
+            e5 += MA[5, 5] * rz
+            o0 += y0 + w1 * c2 - w2 * c1 + v1 * c5 - v2 * c4 + u1 * e5 - u2 * e4
+            o1 += y1 + w2 * c0 - w0 * c2 + v2 * c3 - v0 * c5 + u2 * e3 - u0 * e5
+            o2 += y2 + w0 * c1 - w1 * c0 + v0 * c4 - v1 * c3 + u0 * e4 - u1 * e3
+            o3 += y3 + w1 * c5 - w2 * c4
+            o4 += y4 + w2 * c3 - w0 * c5
+            o5 += y5 + w0 * c4 - w1 * c3
+        if accel:
+            # Froude-Krylov: M_FK [0; u̇]
+            y0, y1, y2, y3, y4, y5 = _lin(fl.MFK[i], d0, d1, d2)
+            o0 += y0
+            o1 += y1
+            o2 += y2
+            o3 += y3
+            o4 += y4
+            o5 += y5
+        b0 = b1 = b2 = b3 = b4 = b5 = 0.0
+        if ENV[E_BUOY] != 0.0:
+            rv = fl.rhoV[i]
+            b3, b4, b5 = -rv * gi[0], -rv * gi[1], -rv * gi[2]
+            cx, cy, cz = fl.cob[i, 0], fl.cob[i, 1], fl.cob[i, 2]
+            b0, b1, b2 = cy * b5 - cz * b4, cz * b3 - cx * b5, cx * b4 - cy * b3
+        # written out before the segment loop, so that only its own sums live through it
+        fi[0] += o0 + b0
+        fi[1] += o1 + b1
+        fi[2] += o2 + b2
+        fi[3] += o3 + b3
+        fi[4] += o4 + b4
+        fi[5] += o5 + b5
+        if terms:
+            B = FTi[T_BUOYANCY]
+            B[0], B[1], B[2], B[3], B[4], B[5] = b0, b1, b2, b3, b4, b5
+        m0 = m1 = m2 = 0.0  # the Munk couples added back
+        f0 = f1 = f2 = f3 = f4 = f5 = 0.0  # drag
+        for k in range(int(fl.seg0[i]), int(fl.seg1[i])):
+            if munk_off:
+                px, py, pz = fl.mid[k, 0], fl.mid[k, 1], fl.mid[k, 2]
+                gx, gy, gz = point_velocity(rx, ry, rz, w0, w1, w2, px, py, pz)
+                mA = fl.LmA[k]
+                hx = mA[0, 0] * gx + mA[0, 1] * gy + mA[0, 2] * gz
+                hy = mA[1, 0] * gx + mA[1, 1] * gy + mA[1, 2] * gz
+                hz = mA[2, 0] * gx + mA[2, 1] * gy + mA[2, 2] * gz
+                m0 += gy * hz - gz * hy
+                m1 += gz * hx - gx * hz
+                m2 += gx * hy - gy * hx
+            L = fl.L[k]
+            D = fl.D[k]
+            if not drag or L == 0.0 or D == 0.0:
+                continue
+            ex, ey, ez = fl.e[k, 0], fl.e[k, 1], fl.e[k, 2]
+            p0x, p0y, p0z = fl.p0[k, 0], fl.p0[k, 1], fl.p0[k, 2]
+            cn = 0.5 * rho * D * fl.kappa[k] * L
+            ca = 0.5 * rho * math.pi * D * fl.skin[k] * L
+            kind, cdc, t0, t1 = int(fl.kind[k]), fl.cd[k], int(fl.t0[k]), int(fl.t1[k])
+            wg, wh1, wh2 = fl.wg[k], fl.w1[k], fl.w2[k]
+            q0 = int(fl.qoff[k])
+            spmax = 0.0
+            for j in range(q0, q0 + int(fl.npts[k])):
+                s = fl.QP[j, 0] * L
+                wgt = fl.QP[j, 1]
+                px, py, pz = p0x + s * ex, p0y + s * ey, p0z + s * ez
+                gx, gy, gz = point_velocity(rx, ry, rz, w0, w1, w2, px, py, pz)
+                fx, fy, fz, sp = strip_drag(
+                    gx, gy, gz, ex, ey, ez, kind, cdc, wg, wh1, wh2, fl.TRE, fl.TCD, t0, t1, D,
+                    cn * wgt, ca * wgt, nu,
+                )  # fmt: skip
+                f0 += py * fz - pz * fy
+                f1 += pz * fx - px * fz
+                f2 += px * fy - py * fx
+                f3 += fx
+                f4 += fy
+                f5 += fz
+                if sp > spmax:
+                    spmax = sp
+            if nu > 0.0 and spmax * D / nu > fl.REMAX[k]:
+                fl.REMAX[k] = spmax * D / nu
+        fi[0] += m0 + f0
+        fi[1] += m1 + f1
+        fi[2] += m2 + f2
+        fi[3] += f3
+        fi[4] += f4
+        fi[5] += f5
+        if terms:
+            _uniform_terms(
+                MA, fl.MFK[i], vi, u0, u1, u2, d0, d1, d2, am, (f0, f1, f2, f3, f4, f5),
+                (m0, m1, m2), FTi, FPi, fl.x6, fl.y6,
+            )  # fmt: skip
     return False
