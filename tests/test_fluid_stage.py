@@ -59,6 +59,9 @@ ENVS = {
     ),
     "waves": SEA.with_(surface_z=0.6, depth=15.0, waves=[WAVE]),
     "surface cutting links": SEA.with_(surface_z=-0.12, depth=20.0, current=(0.3, 0.1, 0.0)),
+    "surface, added mass and drag off": SEA.with_(
+        surface_z=-0.12, depth=20.0, current=(0.3, 0.1, 0.0), added_mass=False, drag=False
+    ),
     "surface, waves, profile, no Munk": SEA.with_(
         surface_z=-0.05, depth=20.0, current=(0.2, 0.1, 0.0), munk_moment=False,
         current_profile={"kind": "power", "exponent": 1 / 7},

@@ -243,30 +243,35 @@ def _add_strip_mass(dM, px, py, pz, m, w):
 
 
 @kernel
-def link_wet_added_mass(fl, i, Rw, pw, t, dM):
-    """dM (6, 6) = M_A of link i's wetted parts at world pose (Rw, pw), link coordinates
-    (0 with added mass off)."""
+def link_wet_added_mass(k0, k1, p0, e, L, D, LmA, FLOW, Rw, pw, t, dM):
+    """dM (6, 6) = the added mass of the wetted parts of segments [k0, k1) (fields of
+    hydro/fluid_arrays.py; 0 with added mass off, LmA = 0) of a link at world pose (Rw, pw),
+    link coordinates."""
     for r in range(6):
         for c in range(6):
             dM[r, c] = 0.0
-    if fl.ENV[E_AM] == 0.0:
-        return
-    for k in range(int(fl.seg0[i]), int(fl.seg1[i])):
-        L = fl.L[k]
-        if L == 0.0 or fl.D[k] == 0.0:
+    for k in range(k0, k1):
+        if L[k] == 0.0 or D[k] == 0.0:
             continue
         s0, s1 = segment_wet_interval(
-            fl.p0[k, 0], fl.p0[k, 1], fl.p0[k, 2], fl.e[k, 0], fl.e[k, 1], fl.e[k, 2], L,
-            Rw, pw, t, fl.FLOW,
-        )  # fmt: skip
+            p0[k, 0], p0[k, 1], p0[k, 2], e[k, 0], e[k, 1], e[k, 2], L[k], Rw, pw, t, FLOW
+        )
         if s1 <= s0:
             continue
         for gk in range(2):
-            sg = L * (s0 + (s1 - s0) * _G2[gk])
+            sg = L[k] * (s0 + (s1 - s0) * _G2[gk])
             _add_strip_mass(
-                dM, fl.p0[k, 0] + sg * fl.e[k, 0], fl.p0[k, 1] + sg * fl.e[k, 1],
-                fl.p0[k, 2] + sg * fl.e[k, 2], fl.LmA[k], 0.5 * (s1 - s0),
+                dM, p0[k, 0] + sg * e[k, 0], p0[k, 1] + sg * e[k, 1], p0[k, 2] + sg * e[k, 2],
+                LmA[k], 0.5 * (s1 - s0),
             )  # fmt: skip
+
+
+@kernel
+def _wet_added_mass(fl, i, Rw, pw, t, dM):
+    """dM = link i's wetted added mass (link_wet_added_mass on its fields of fl)."""
+    k0 = int(fl.seg0[i])
+    k1 = int(fl.seg1[i]) if fl.ENV[E_AM] != 0.0 else k0  # added mass off: none
+    link_wet_added_mass(k0, k1, fl.p0, fl.e, fl.L, fl.D, fl.LmA, fl.FLOW, Rw, pw, t, dM)
 
 
 @kernel
@@ -277,7 +282,7 @@ def fluid_inertia(fl, parent, base, R, p, Iadd):
         return False
     link_poses(parent, R, p, base, True, fl.Rw, fl.pw)
     for i in range(parent.shape[0]):
-        link_wet_added_mass(fl, i, fl.Rw[i], fl.pw[i], base[B_T], Iadd[i])
+        _wet_added_mass(fl, i, fl.Rw[i], fl.pw[i], base[B_T], Iadd[i])
     return True
 
 
@@ -344,151 +349,150 @@ def _kirchhoff_terms(M, v, u0, u1, u2, AMC, MAV, x, h):
 
 
 @kernel
-def _field_link(fl, i, v, gi, t, f, dM, terms, FT, FP):
-    """f (6,) += f_h of link i in field mode at its world pose (fl.Rw[i], fl.pw[i]), dM (6, 6)
-    = its wetted added mass; FT, FP its terms if ``terms``. Updates REMAX."""
-    ENV = fl.ENV
-    rho = ENV[E_RHO]
-    nu = ENV[E_NU]
-    am = ENV[E_AM] != 0.0
-    Rw, pw = fl.Rw[i], fl.pw[i]
-    TT, PP, ul, dul, uw, duw, FLOW = fl.TT, fl.PP, fl.ul, fl.dul, fl.uw, fl.duw, fl.FLOW
-    TRE, TCD = fl.TRE, fl.TCD
-    for r in range(NTERMS):
-        for c in range(6):
-            TT[r, c] = 0.0
-    for r in range(NPOWER):
-        PP[r] = 0.0
-    DR, FA, AMC = TT[T_DRAG], TT[T_FLUID_ACCELERATION], TT[T_ADDED_MASS_CORIOLIS]
-    link_wet_added_mass(fl, i, Rw, pw, t, dM)
-    wx, wy, wz = v[0], v[1], v[2]
-    vb = 0.0  # ρ V_wet of the segments, and its moment
-    bmx, bmy, bmz = 0.0, 0.0, 0.0
-    vfull = 0.0  # ρ V of the whole segments, and its moment
-    fmx, fmy, fmz = 0.0, 0.0, 0.0
-    for k in range(int(fl.seg0[i]), int(fl.seg1[i])):
-        L = fl.L[k]
-        D = fl.D[k]
-        if L == 0.0 or D == 0.0:
-            continue
-        ex, ey, ez = fl.e[k, 0], fl.e[k, 1], fl.e[k, 2]
-        p0x, p0y, p0z = fl.p0[k, 0], fl.p0[k, 1], fl.p0[k, 2]
-        s0, s1 = segment_wet_interval(p0x, p0y, p0z, ex, ey, ez, L, Rw, pw, t, FLOW)
-        A = 0.25 * math.pi * D * D
-        rv = rho * A * L
-        vfull += rv
-        fmx += rv * (p0x + 0.5 * L * ex)
-        fmy += rv * (p0y + 0.5 * L * ey)
-        fmz += rv * (p0z + 0.5 * L * ez)
-        if s1 <= s0:
-            continue
-        Lw = L * (s1 - s0)
-        mA = fl.LmA[k]  # L m'_A
-        sm = L * 0.5 * (s0 + s1)  # the wetted part's buoyancy at the middle of its axis
-        rv = rho * A * Lw
-        vb += rv
-        bmx += rv * (p0x + sm * ex)
-        bmy += rv * (p0y + sm * ey)
-        bmz += rv * (p0z + sm * ez)
-        # strips on the wetted part: drag and the Morison fluid-acceleration force
-        cn = 0.5 * rho * D * fl.kappa[k] * Lw
-        ca = 0.5 * rho * math.pi * D * fl.skin[k] * Lw
-        kind, cdc, t0, t1 = int(fl.kind[k]), fl.cd[k], int(fl.t0[k]), int(fl.t1[k])
-        wg, wh1, wh2 = fl.wg[k], fl.w1[k], fl.w2[k]
-        q0 = int(fl.qoff[k])
-        remax = fl.REMAX[k]
-        for j in range(q0, q0 + int(fl.npts[k])):
-            s = L * (s0 + (s1 - s0) * fl.QP[j, 0])
-            wgt = fl.QP[j, 1]
-            px, py, pz = p0x + s * ex, p0y + s * ey, p0z + s * ez
-            _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, px, py, pz, t)
-            if ENV[E_DRAG] != 0.0:
-                gx = v[3] - ul[0] + wy * pz - wz * py
-                gy = v[4] - ul[1] + wz * px - wx * pz
-                gz = v[5] - ul[2] + wx * py - wy * px
-                fx, fy, fz, sp = strip_drag(
-                    gx, gy, gz, ex, ey, ez, kind, cdc, wg, wh1, wh2, TRE, TCD, t0, t1, D,
-                    cn * wgt, ca * wgt, nu,
-                )  # fmt: skip
-                if nu > 0.0:
-                    re = sp * D / nu
-                    if re > remax:
-                        remax = re
-                _add_point_force(DR, px, py, pz, fx, fy, fz)
-                PP[P_DISSIPATION] -= fx * gx + fy * gy + fz * gz
-                PP[P_FLOW] += fx * ul[0] + fy * ul[1] + fz * ul[2]
-            # Morison: [(ρA + m'_A) u̇]_n ds; m'_A = (L m'_A)/L
-            da = dul[0] * ex + dul[1] * ey + dul[2] * ez
-            c = rho * A * Lw * wgt
-            fx = c * (dul[0] - da * ex)
-            fy = c * (dul[1] - da * ey)
-            fz = c * (dul[2] - da * ez)
-            if am:
-                c = (s1 - s0) * wgt
-                fx += c * (mA[0, 0] * dul[0] + mA[0, 1] * dul[1] + mA[0, 2] * dul[2])
-                fy += c * (mA[1, 0] * dul[0] + mA[1, 1] * dul[1] + mA[1, 2] * dul[2])
-                fz += c * (mA[2, 0] * dul[0] + mA[2, 1] * dul[1] + mA[2, 2] * dul[2])
-            _add_point_force(FA, px, py, pz, fx, fy, fz)
-        fl.REMAX[k] = remax
-        if am and ENV[E_MUNK] == 0.0:
-            # the wetted part's Munk couple w_m × (L_w m'_A w_m), w_m at its middle
-            mx, my, mz = p0x + sm * ex, p0y + sm * ey, p0z + sm * ez
-            _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, mx, my, mz, t)
-            gx = v[3] - ul[0] + wy * mz - wz * my
-            gy = v[4] - ul[1] + wz * mx - wx * mz
-            gz = v[5] - ul[2] + wx * my - wy * mx
-            fr = s1 - s0
-            hx = fr * (mA[0, 0] * gx + mA[0, 1] * gy + mA[0, 2] * gz)
-            hy = fr * (mA[1, 0] * gx + mA[1, 1] * gy + mA[1, 2] * gz)
-            hz = fr * (mA[2, 0] * gx + mA[2, 1] * gy + mA[2, 2] * gz)
-            cx, cy, cz = gy * hz - gz * hy, gz * hx - gx * hz, gx * hy - gy * hx
-            AMC[0] += cx
-            AMC[1] += cy
-            AMC[2] += cz
-            PP[P_MUNK] += wx * cx + wy * cy + wz * cz
-    # the wetted part's buoyancy rv (ρ V) and centre c (module docstring)
-    rv = 0.0
-    cx, cy, cz = fl.cob[i, 0], fl.cob[i, 1], fl.cob[i, 2]
-    if vfull == 0.0:
-        zw = _world_point(Rw, pw, cx, cy, cz)[2]
-        s0, s1 = wet_interval(0.0, 0.0, zw, 0.0, 0.0, zw, t, fl.FLOW)
-        if s1 > s0:
-            rv = fl.rhoV[i]
-    elif vb >= vfull * (1.0 - 1e-15):
-        rv = fl.rhoV[i]
-    elif vb > 0.0:
-        cx += (bmx - fmx * vb / vfull) / vb
-        cy += (bmy - fmy * vb / vfull) / vb
-        cz += (bmz - fmz * vb / vfull) / vb
-        rv = vb * fl.rhoV[i] / vfull
-    if ENV[E_BUOY] != 0.0 and rv > 0.0:
-        _add_point_force(TT[T_BUOYANCY], cx, cy, cz, -rv * gi[0], -rv * gi[1], -rv * gi[2])
-    if am:
-        # the velocity terms with the flow at the wetted part's centre of buoyancy
-        _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, cx, cy, cz, t)
-        PP[P_FLOW] += _kirchhoff_terms(
-            dM, v, ul[0], ul[1], ul[2], AMC, TT[T_ADDED_MASS_VELOCITY], fl.x6, fl.y6
-        )
-    for c in range(6):
-        PP[P_FLOW] += v[c] * FA[c]
-    for r in range(NTERMS):
-        for c in range(6):
-            f[c] += TT[r, c]
-    if terms:
+def _field_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP):
+    """fluid_stage in field mode (its arguments): the world poses, then per link i at its world
+    pose (fl.Rw[i], fl.pw[i]): fext[i] += f_h, Iadd[i] = the wetted added mass, FT[i], FP[i]
+    its terms if ``terms``. Updates REMAX."""
+    link_poses(parent, R, p, base, True, fl.Rw, fl.pw)
+    tt = base[B_T]
+    for i in range(parent.shape[0]):
+        it = i if terms else 0
+        vi, gi, fi, dMi, FTi, FPi = v[i], g[i], fext[i], Iadd[i], FT[it], FP[it]
+        ENV = fl.ENV
+        rho = ENV[E_RHO]
+        nu = ENV[E_NU]
+        am = ENV[E_AM] != 0.0
+        Rw, pw = fl.Rw[i], fl.pw[i]
+        TT, PP, ul, dul, uw, duw, FLOW = fl.TT, fl.PP, fl.ul, fl.dul, fl.uw, fl.duw, fl.FLOW
+        TRE, TCD = fl.TRE, fl.TCD
         for r in range(NTERMS):
             for c in range(6):
-                FT[r, c] = TT[r, c]
+                TT[r, c] = 0.0
         for r in range(NPOWER):
-            FP[r] = PP[r]
-
-
-@kernel
-def _field_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP):
-    """fluid_stage in field mode (its arguments): the world poses, then link by link."""
-    link_poses(parent, R, p, base, True, fl.Rw, fl.pw)
-    for i in range(parent.shape[0]):
-        k = i if terms else 0
-        _field_link(fl, i, v[i], g[i], base[B_T], fext[i], Iadd[i], terms, FT[k], FP[k])
+            PP[r] = 0.0
+        DR, FA, AMC = TT[T_DRAG], TT[T_FLUID_ACCELERATION], TT[T_ADDED_MASS_CORIOLIS]
+        k0 = int(fl.seg0[i])
+        k1 = int(fl.seg1[i]) if am else k0  # added mass off: none
+        link_wet_added_mass(k0, k1, fl.p0, fl.e, fl.L, fl.D, fl.LmA, FLOW, Rw, pw, tt, dMi)
+        wx, wy, wz = vi[0], vi[1], vi[2]
+        vb = 0.0  # ρ V_wet of the segments, and its moment
+        bmx, bmy, bmz = 0.0, 0.0, 0.0
+        vfull = 0.0  # ρ V of the whole segments, and its moment
+        fmx, fmy, fmz = 0.0, 0.0, 0.0
+        for k in range(int(fl.seg0[i]), int(fl.seg1[i])):
+            L = fl.L[k]
+            D = fl.D[k]
+            if L == 0.0 or D == 0.0:
+                continue
+            ex, ey, ez = fl.e[k, 0], fl.e[k, 1], fl.e[k, 2]
+            p0x, p0y, p0z = fl.p0[k, 0], fl.p0[k, 1], fl.p0[k, 2]
+            s0, s1 = segment_wet_interval(p0x, p0y, p0z, ex, ey, ez, L, Rw, pw, tt, FLOW)
+            A = 0.25 * math.pi * D * D
+            rv = rho * A * L
+            vfull += rv
+            fmx += rv * (p0x + 0.5 * L * ex)
+            fmy += rv * (p0y + 0.5 * L * ey)
+            fmz += rv * (p0z + 0.5 * L * ez)
+            if s1 <= s0:
+                continue
+            Lw = L * (s1 - s0)
+            mA = fl.LmA[k]  # L m'_A
+            sm = L * 0.5 * (s0 + s1)  # the wetted part's buoyancy at the middle of its axis
+            rv = rho * A * Lw
+            vb += rv
+            bmx += rv * (p0x + sm * ex)
+            bmy += rv * (p0y + sm * ey)
+            bmz += rv * (p0z + sm * ez)
+            # strips on the wetted part: drag and the Morison fluid-acceleration force
+            cn = 0.5 * rho * D * fl.kappa[k] * Lw
+            ca = 0.5 * rho * math.pi * D * fl.skin[k] * Lw
+            kind, cdc, t0, t1 = int(fl.kind[k]), fl.cd[k], int(fl.t0[k]), int(fl.t1[k])
+            wg, wh1, wh2 = fl.wg[k], fl.w1[k], fl.w2[k]
+            q0 = int(fl.qoff[k])
+            remax = fl.REMAX[k]
+            for j in range(q0, q0 + int(fl.npts[k])):
+                s = L * (s0 + (s1 - s0) * fl.QP[j, 0])
+                wgt = fl.QP[j, 1]
+                px, py, pz = p0x + s * ex, p0y + s * ey, p0z + s * ez
+                _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, px, py, pz, tt)
+                if ENV[E_DRAG] != 0.0:
+                    gx = vi[3] - ul[0] + wy * pz - wz * py
+                    gy = vi[4] - ul[1] + wz * px - wx * pz
+                    gz = vi[5] - ul[2] + wx * py - wy * px
+                    fx, fy, fz, sp = strip_drag(
+                        gx, gy, gz, ex, ey, ez, kind, cdc, wg, wh1, wh2, TRE, TCD, t0, t1, D,
+                        cn * wgt, ca * wgt, nu,
+                    )  # fmt: skip
+                    if nu > 0.0:
+                        re = sp * D / nu
+                        if re > remax:
+                            remax = re
+                    _add_point_force(DR, px, py, pz, fx, fy, fz)
+                    PP[P_DISSIPATION] -= fx * gx + fy * gy + fz * gz
+                    PP[P_FLOW] += fx * ul[0] + fy * ul[1] + fz * ul[2]
+                # Morison: [(ρA + m'_A) u̇]_n ds; m'_A = (L m'_A)/L
+                da = dul[0] * ex + dul[1] * ey + dul[2] * ez
+                c = rho * A * Lw * wgt
+                fx = c * (dul[0] - da * ex)
+                fy = c * (dul[1] - da * ey)
+                fz = c * (dul[2] - da * ez)
+                if am:
+                    c = (s1 - s0) * wgt
+                    fx += c * (mA[0, 0] * dul[0] + mA[0, 1] * dul[1] + mA[0, 2] * dul[2])
+                    fy += c * (mA[1, 0] * dul[0] + mA[1, 1] * dul[1] + mA[1, 2] * dul[2])
+                    fz += c * (mA[2, 0] * dul[0] + mA[2, 1] * dul[1] + mA[2, 2] * dul[2])
+                _add_point_force(FA, px, py, pz, fx, fy, fz)
+            fl.REMAX[k] = remax
+            if am and ENV[E_MUNK] == 0.0:
+                # the wetted part's Munk couple w_m × (L_w m'_A w_m), w_m at its middle
+                mx, my, mz = p0x + sm * ex, p0y + sm * ey, p0z + sm * ez
+                _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, mx, my, mz, tt)
+                gx = vi[3] - ul[0] + wy * mz - wz * my
+                gy = vi[4] - ul[1] + wz * mx - wx * mz
+                gz = vi[5] - ul[2] + wx * my - wy * mx
+                fr = s1 - s0
+                hx = fr * (mA[0, 0] * gx + mA[0, 1] * gy + mA[0, 2] * gz)
+                hy = fr * (mA[1, 0] * gx + mA[1, 1] * gy + mA[1, 2] * gz)
+                hz = fr * (mA[2, 0] * gx + mA[2, 1] * gy + mA[2, 2] * gz)
+                cx, cy, cz = gy * hz - gz * hy, gz * hx - gx * hz, gx * hy - gy * hx
+                AMC[0] += cx
+                AMC[1] += cy
+                AMC[2] += cz
+                PP[P_MUNK] += wx * cx + wy * cy + wz * cz
+        # the wetted part's buoyancy rv (ρ V) and centre c (module docstring)
+        rv = 0.0
+        cx, cy, cz = fl.cob[i, 0], fl.cob[i, 1], fl.cob[i, 2]
+        if vfull == 0.0:
+            zw = _world_point(Rw, pw, cx, cy, cz)[2]
+            s0, s1 = wet_interval(0.0, 0.0, zw, 0.0, 0.0, zw, tt, fl.FLOW)
+            if s1 > s0:
+                rv = fl.rhoV[i]
+        elif vb >= vfull * (1.0 - 1e-15):
+            rv = fl.rhoV[i]
+        elif vb > 0.0:
+            cx += (bmx - fmx * vb / vfull) / vb
+            cy += (bmy - fmy * vb / vfull) / vb
+            cz += (bmz - fmz * vb / vfull) / vb
+            rv = vb * fl.rhoV[i] / vfull
+        if ENV[E_BUOY] != 0.0 and rv > 0.0:
+            _add_point_force(TT[T_BUOYANCY], cx, cy, cz, -rv * gi[0], -rv * gi[1], -rv * gi[2])
+        if am:
+            # the velocity terms with the flow at the wetted part's centre of buoyancy
+            _flow_link(FLOW, uw, duw, ul, dul, Rw, pw, cx, cy, cz, tt)
+            PP[P_FLOW] += _kirchhoff_terms(
+                dMi, vi, ul[0], ul[1], ul[2], AMC, TT[T_ADDED_MASS_VELOCITY], fl.x6, fl.y6
+            )
+        for c in range(6):
+            PP[P_FLOW] += vi[c] * FA[c]
+        for r in range(NTERMS):
+            for c in range(6):
+                fi[c] += TT[r, c]
+        if terms:
+            for r in range(NTERMS):
+                for c in range(6):
+                    FTi[r, c] = TT[r, c]
+            for r in range(NPOWER):
+                FPi[r] = PP[r]
 
 
 @kernel
