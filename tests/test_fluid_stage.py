@@ -367,3 +367,31 @@ def test_hydrodynamics_doc_stage_worked_example(munk):
     )
     assert round(float(np.linalg.norm(couple)), 6) == 0.130849
     assert abs(couple @ e) < 1e-14 and abs(couple @ u_w) < 1e-14
+
+
+@pytest.mark.parametrize("world", [True, False])
+def test_link_poses_follow_the_parent_indices_of_a_tree(world):
+    """link_poses composes ^{λ(i)}T_i along parent indices (a branched tree here, not i − 1),
+    from the vehicle's pose in the base row (world) or the mounting frame."""
+    from hydroarm.hydro.stage_nb import link_poses
+    from hydroarm.spatial import rpy_to_matrix
+
+    rng = np.random.default_rng(4)
+    parent = np.array([-1.0, 0.0, 0.0, 1.0, -1.0, 2.0, 3.0])
+    n = parent.shape[0]
+    R = np.array([rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3)) for _ in range(n)])
+    p = rng.normal(size=(n, 3))
+    base = np.zeros(34)
+    Rv = rpy_to_matrix((0.3, -0.2, 1.1))
+    base[B_RV : B_RV + 9], base[B_PV : B_PV + 3] = Rv.ravel(), (1.0, -2.0, 0.5)
+    Rw, pw = np.zeros((n, 3, 3)), np.zeros((n, 3))
+    link_poses(parent, R, p, base, world, Rw, pw)
+    T = {-1: np.eye(4)}
+    if world:
+        T[-1][:3, :3], T[-1][:3, 3] = Rv, base[B_PV : B_PV + 3]
+    for i in range(n):
+        Ti = np.eye(4)
+        Ti[:3, :3], Ti[:3, 3] = R[i], p[i]
+        T[i] = T[int(parent[i])] @ Ti
+        np.testing.assert_allclose(Rw[i], T[i][:3, :3], rtol=0, atol=1e-14)
+        np.testing.assert_allclose(pw[i], T[i][:3, 3], rtol=0, atol=1e-14)

@@ -40,7 +40,8 @@ to round-off) and FP[i, P_*] (NPOWER,) W, link i's powers for the energy balance
 local water); P_FLOW the moving water's power Σ F·u_f (drag) + vᵀ FT[T_FLUID_ACCELERATION]
 + [0; u × ω]ᵀ M_A [0; u]; P_MUNK ωᵀ (the Munk couples added back), 0 with the moment on.
 
-Imports the spatial-algebra-free helpers of hydro only (never hydroarm.dynamics' algorithms).
+Imports hydroarm.hydro's own modules and hydroarm.jit only (never hydroarm.dynamics or
+hydroarm.plant); the base row's names are defined here until hydroarm/base_row.py exists.
 """
 
 from __future__ import annotations
