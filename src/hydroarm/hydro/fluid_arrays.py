@@ -44,8 +44,8 @@ FLOW       (nflow,)      -       the packed flow field (hydro/packing.py pack_fl
 
 The scratch makes FB one per thread: ``pack_fluid`` returns a fresh copy on every call
 (the read-only model part is built once per model and environment key and kept on the
-model). Physics inputs are those of hydro/packing.py ``pack_hydro`` (added_mass_matrices,
-froude_krylov_matrices, strip_mass_per_length, finite_length_factor, the Gauss points).
+model). Physics inputs: hydro/added_mass.py (added_mass_matrices, froude_krylov_matrices,
+strip_mass_per_length), hydro/drag_coefficient.py finite_length_factor, Gauss-Legendre points.
 """
 
 from __future__ import annotations
@@ -54,7 +54,6 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from hydroarm.dynamics.spatial_nb import view2, view3
 from hydroarm.hydro.packing import (
     DEFAULT_POINTS,
     NO_FLOW,
@@ -62,8 +61,9 @@ from hydroarm.hydro.packing import (
     field_mode,
     pack_flow,
 )
-from hydroarm.jit import jit
+from hydroarm.jit import views
 from hydroarm.model.model import Model
+from hydroarm.spatial_nb import carve
 
 if TYPE_CHECKING:
     from hydroarm.hydro.environment import Environment
@@ -285,51 +285,59 @@ def constant_added_mass(model: Model, env: Environment | None) -> np.ndarray | N
     return FB[int(FB[H_MA]) : int(FB[H_MA]) + 36 * model.dof].reshape(model.dof, 6, 6).copy()
 
 
-@jit
+def remax(FB: np.ndarray) -> np.ndarray:
+    """REMAX (m,) of FB, a view: the largest Reynolds number each segment met (the stage
+    writes it)."""
+    o = int(FB[H_REMAX])
+    return FB[o : o + int(FB[H_M])]
+
+
+@views
 def fluid_model(FB):
-    """The FluidModel of named views into FB (``pack_fluid``); free inside compiled code."""
-    n, m, nq, nt = int(FB[H_N]), int(FB[H_M]), int(FB[H_NQ]), int(FB[H_NT])
+    """The FluidModel of named views into FB (``pack_fluid``). Inlined into its caller
+    (hydroarm.jit.views): called in a ``kernel``, its views cost no reference counts."""
+    n, m, nq, nt, nf = int(FB[H_N]), int(FB[H_M]), int(FB[H_NQ]), int(FB[H_NT]), int(FB[H_NF])
     return FluidModel(
-        view3(FB, int(FB[H_MA]), n, 6, 6),
-        view3(FB, int(FB[H_MFK]), n, 6, 6),
-        FB[int(FB[H_RHOV]) : int(FB[H_RHOV]) + n],
-        view2(FB, int(FB[H_COB]), n, 3),
-        FB[int(FB[H_SEG0]) : int(FB[H_SEG0]) + n],
-        FB[int(FB[H_SEG1]) : int(FB[H_SEG1]) + n],
-        view2(FB, int(FB[H_P0]), m, 3),
-        view2(FB, int(FB[H_E]), m, 3),
-        FB[int(FB[H_L]) : int(FB[H_L]) + m],
-        FB[int(FB[H_D]) : int(FB[H_D]) + m],
-        FB[int(FB[H_KIND]) : int(FB[H_KIND]) + m],
-        FB[int(FB[H_CD]) : int(FB[H_CD]) + m],
-        FB[int(FB[H_T0]) : int(FB[H_T0]) + m],
-        FB[int(FB[H_T1]) : int(FB[H_T1]) + m],
-        FB[int(FB[H_KAPPA]) : int(FB[H_KAPPA]) + m],
-        FB[int(FB[H_SKIN]) : int(FB[H_SKIN]) + m],
-        FB[int(FB[H_LUMPED]) : int(FB[H_LUMPED]) + m],
-        FB[int(FB[H_NPTS]) : int(FB[H_NPTS]) + m],
-        FB[int(FB[H_QOFF]) : int(FB[H_QOFF]) + m],
-        view3(FB, int(FB[H_LMA]), m, 3, 3),
-        view2(FB, int(FB[H_MID]), m, 3),
-        FB[int(FB[H_WG]) : int(FB[H_WG]) + m],
-        FB[int(FB[H_W1]) : int(FB[H_W1]) + m],
-        FB[int(FB[H_W2]) : int(FB[H_W2]) + m],
-        view2(FB, int(FB[H_QP]), nq, 2),
-        FB[int(FB[H_TRE]) : int(FB[H_TRE]) + nt],
-        FB[int(FB[H_TCD]) : int(FB[H_TCD]) + nt],
-        FB[int(FB[H_ENV]) : int(FB[H_ENV]) + ENV_LEN],
-        FB[int(FB[H_REMAX]) : int(FB[H_REMAX]) + m],
-        view3(FB, int(FB[H_RW]), n, 3, 3),
-        view2(FB, int(FB[H_PW]), n, 3),
-        FB[int(FB[H_UW]) : int(FB[H_UW]) + 3],
-        FB[int(FB[H_DUW]) : int(FB[H_DUW]) + 3],
-        FB[int(FB[H_UL]) : int(FB[H_UL]) + 3],
-        FB[int(FB[H_DUL]) : int(FB[H_DUL]) + 3],
-        FB[int(FB[H_X6]) : int(FB[H_X6]) + 6],
-        FB[int(FB[H_Y6]) : int(FB[H_Y6]) + 6],
-        view2(FB, int(FB[H_TT]), NTERMS, 6),
-        FB[int(FB[H_PP]) : int(FB[H_PP]) + NPOWER],
-        FB[int(FB[H_FLOW]) : int(FB[H_FLOW]) + int(FB[H_NF])],
+        carve(FB, int(FB[H_MA]), (n, 6, 6)),
+        carve(FB, int(FB[H_MFK]), (n, 6, 6)),
+        carve(FB, int(FB[H_RHOV]), (n,)),
+        carve(FB, int(FB[H_COB]), (n, 3)),
+        carve(FB, int(FB[H_SEG0]), (n,)),
+        carve(FB, int(FB[H_SEG1]), (n,)),
+        carve(FB, int(FB[H_P0]), (m, 3)),
+        carve(FB, int(FB[H_E]), (m, 3)),
+        carve(FB, int(FB[H_L]), (m,)),
+        carve(FB, int(FB[H_D]), (m,)),
+        carve(FB, int(FB[H_KIND]), (m,)),
+        carve(FB, int(FB[H_CD]), (m,)),
+        carve(FB, int(FB[H_T0]), (m,)),
+        carve(FB, int(FB[H_T1]), (m,)),
+        carve(FB, int(FB[H_KAPPA]), (m,)),
+        carve(FB, int(FB[H_SKIN]), (m,)),
+        carve(FB, int(FB[H_LUMPED]), (m,)),
+        carve(FB, int(FB[H_NPTS]), (m,)),
+        carve(FB, int(FB[H_QOFF]), (m,)),
+        carve(FB, int(FB[H_LMA]), (m, 3, 3)),
+        carve(FB, int(FB[H_MID]), (m, 3)),
+        carve(FB, int(FB[H_WG]), (m,)),
+        carve(FB, int(FB[H_W1]), (m,)),
+        carve(FB, int(FB[H_W2]), (m,)),
+        carve(FB, int(FB[H_QP]), (nq, 2)),
+        carve(FB, int(FB[H_TRE]), (nt,)),
+        carve(FB, int(FB[H_TCD]), (nt,)),
+        carve(FB, int(FB[H_ENV]), (ENV_LEN,)),
+        carve(FB, int(FB[H_REMAX]), (m,)),
+        carve(FB, int(FB[H_RW]), (n, 3, 3)),
+        carve(FB, int(FB[H_PW]), (n, 3)),
+        carve(FB, int(FB[H_UW]), (3,)),
+        carve(FB, int(FB[H_DUW]), (3,)),
+        carve(FB, int(FB[H_UL]), (3,)),
+        carve(FB, int(FB[H_DUL]), (3,)),
+        carve(FB, int(FB[H_X6]), (6,)),
+        carve(FB, int(FB[H_Y6]), (6,)),
+        carve(FB, int(FB[H_TT]), (NTERMS, 6)),
+        carve(FB, int(FB[H_PP]), (NPOWER,)),
+        carve(FB, int(FB[H_FLOW]), (nf,)),
     )
 
 

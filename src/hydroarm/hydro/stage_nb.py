@@ -40,14 +40,15 @@ to round-off) and FP[i, P_*] (NPOWER,) W, link i's powers for the energy balance
 local water); P_FLOW the moving water's power Σ F·u_f (drag) + vᵀ FT[T_FLUID_ACCELERATION]
 + [0; u × ω]ᵀ M_A [0; u]; P_MUNK ωᵀ (the Munk couples added back), 0 with the moment on.
 
-Imports hydroarm.hydro's own modules and hydroarm.jit only (never hydroarm.dynamics or
-hydroarm.plant); the base row's names are defined here until hydroarm/base_row.py exists.
+Imports hydroarm.hydro's own modules, hydroarm.base_row and hydroarm.jit only (never
+hydroarm.dynamics or hydroarm.plant).
 """
 
 from __future__ import annotations
 
 import math
 
+from hydroarm.base_row import B_PV, B_RV, B_T, B_U, B_UD
 from hydroarm.hydro.drag_coefficient import cd_speed
 from hydroarm.hydro.flow_nb import flow_at
 from hydroarm.hydro.fluid_arrays import (
@@ -64,11 +65,6 @@ from hydroarm.hydro.fluid_arrays import (
 )
 from hydroarm.hydro.surface import wet_interval
 from hydroarm.jit import kernel
-
-#: the base row (BASE_LEN = 34 floats; hydroarm/base_row.py once it lands, same layout):
-#: v0 (6) | a0 (6) | gravity (3) | current (3) | its world-frame rate (3), mounting-frame
-#: coordinates | vehicle rotation world←mounting (9, row-major) | vehicle origin (3) | time
-B_V0, B_A0, B_G, B_U, B_UD, B_RV, B_PV, B_T = 0, 6, 12, 15, 18, 21, 30, 33
 
 #: the terms of f_h (module docstring), rows of FT[i]
 T_BUOYANCY, T_ADDED_MASS_CORIOLIS, T_FLUID_ACCELERATION, T_DRAG, T_ADDED_MASS_VELOCITY = range(5)

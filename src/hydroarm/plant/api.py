@@ -55,25 +55,21 @@ def arm_buffer(model: Model, env) -> np.ndarray:
     does not vary with the state (uniform flow); with a free surface, waves or a profile the
     fluid stage adds the wetted added mass per state instead. Built once per (model, env)."""
     from hydroarm.dynamics.arrays import pack_arm
-    from hydroarm.hydro.packing import L_MA, env_key, field_mode, hydro_arrays
+    from hydroarm.hydro.fluid_arrays import constant_added_mass
+    from hydroarm.hydro.packing import env_key
 
-    if env is None or not env.density or not env.added_mass or field_mode(env):
-        return pack_arm(model)
     key = "plant.arm." + repr(env_key(env))
-
-    def build(mdl: Model) -> np.ndarray:
-        LH = hydro_arrays(mdl, env)[0]
-        return pack_arm(mdl, I_extra=LH[:, L_MA : L_MA + 36].reshape(mdl.dof, 6, 6))
-
-    return model.derived(key, build)
+    return model.derived(key, lambda mdl: pack_arm(mdl, I_extra=constant_added_mass(mdl, env)))
 
 
-def fluid_arrays(model: Model, env) -> tuple[np.ndarray, tuple]:
+def fluid_arrays(model: Model, env) -> tuple[np.ndarray, np.ndarray]:
     """What the compiled plant (plant/compiled.py) takes for ``model`` in ``env``: (the arm
-    buffer AB of arm_buffer, the hyd tuple of hydro/packing.hydro_arrays). ``env`` is None or
+    buffer AB of arm_buffer, a fresh fluid buffer FB of hydro/fluid_arrays.pack_fluid: its
+    scratch and REMAX are written by the stage, so one per call or thread). ``env`` is None or
     an Environment (see as_environment); with a fluid it is checked against the model once
     (InputError)."""
-    from hydroarm.hydro.packing import env_key, hydro_arrays
+    from hydroarm.hydro.fluid_arrays import pack_fluid
+    from hydroarm.hydro.packing import env_key
 
     if env is not None and env.density:
 
@@ -82,7 +78,7 @@ def fluid_arrays(model: Model, env) -> tuple[np.ndarray, tuple]:
             return True
 
         model.derived("hydro.checked." + repr(env_key(env)), check)
-    return arm_buffer(model, env), hydro_arrays(model, env)
+    return arm_buffer(model, env), pack_fluid(model, env)
 
 
 def _reynolds_limits(model: Model) -> np.ndarray:
@@ -109,12 +105,14 @@ def _segment_names(model: Model) -> tuple[str, ...]:
     return tuple(names)
 
 
-def _warn_reynolds(model: Model, hyd, stacklevel: int) -> None:
+def _warn_reynolds(model: Model, FB: np.ndarray, stacklevel: int) -> None:
     """One ReynoldsRangeWarning per segment whose correlation was used above its range, naming
     the link and the segment and giving the largest Re met. ``stacklevel`` as for
     drag_coefficient.warn_reynolds, counted from here: 3 when the public function calls this
     directly, so that the warning names the user's line."""
-    REMAX = hyd[6]
+    from hydroarm.hydro.fluid_arrays import remax
+
+    REMAX = remax(FB)
     limits = model.derived("hydro.re_limits", _reynolds_limits)
     over = np.flatnonzero(limits < REMAX)
     if over.size == 0:
@@ -292,7 +290,7 @@ def inverse_dynamics(
     """Joint torques τ (n,) or (N, n) (N·m; N for prismatic joints) for the motion q, q̇, q̈.
 
     ``env``: None (vacuum), an Environment or a preset name; with a fluid, τ includes added
-    mass, buoyancy, drag and the current (hydro/wrench_nb.py). ``method``: "rnea" (compiled
+    mass, buoyancy, drag and the current (hydro/stage_nb.py). ``method``: "rnea" (compiled
     recursive Newton-Euler) or "lagrange" (the paper's formulation: fixed base, no fluid, no
     ``fext``). ``friction``: include the joints' viscous and Coulomb friction. ``fext``:
     external wrenches on the links (n, 6) or (N, n, 6), [n; f] in link coordinates about each
@@ -323,14 +321,14 @@ def joint_friction(model: Model, qd: np.ndarray) -> np.ndarray:
     return P.viscous * qd + P.coulomb * np.tanh(qd / P.epsilon)
 
 
-def _wet_added_mass(model: Model, env, AB, hyd, Q, base, t) -> np.ndarray:
+def _wet_added_mass(model: Model, env, AB, FB, Q, base, t) -> np.ndarray:
     """(N, n, 6, 6) the links' wetted added mass per sample (field mode: free surface)."""
     from hydroarm.plant.compiled import wet_added_mass_batch
 
     N, n = Q.shape
     B = base_array(as_base_motion(base), t, N, env)
     DM = np.zeros((N, n, 6, 6))
-    wet_added_mass_batch(AB, hyd, Q, B, DM)
+    wet_added_mass_batch(AB, FB, Q, B, DM)
     return DM
 
 
@@ -372,17 +370,17 @@ def coriolis_matrix(model: Model, q, qd, env=None, base=None, t=0.0) -> np.ndarr
     still-water velocity terms (v ×* M_A v); the current's terms are in inverse_dynamics.
     With a free surface the wetted added mass at q is used as if constant (quasi-static)."""
     from hydroarm.dynamics.coriolis import coriolis_matrix_rigid
-    from hydroarm.hydro.packing import L_MA, field_mode
+    from hydroarm.hydro.fluid_arrays import constant_added_mass
 
     env = as_environment(env)
     if env is None or not env.density or not env.added_mass:
         return coriolis_matrix_rigid(model, q, qd)
-    AB, hyd = fluid_arrays(model, env)
-    if not field_mode(env):
-        MA = hyd[0][:, L_MA : L_MA + 36].reshape(model.dof, 6, 6)
+    AB, FB = fluid_arrays(model, env)
+    MA = constant_added_mass(model, env)
+    if MA is not None:
         return coriolis_matrix_rigid(model, q, qd, model.packed.I_spatial + MA)
     (Q, QD), single = as_states(model, [("q", q), ("qd", qd)])
-    DM = _wet_added_mass(model, env, AB, hyd, Q, base, t)
+    DM = _wet_added_mass(model, env, AB, FB, Q, base, t)
     C = np.array(
         [
             coriolis_matrix_rigid(model, Q[k], QD[k], model.packed.I_spatial + DM[k])
@@ -445,7 +443,7 @@ def inverse_dynamics_details(
     ts = sample_times(t, N)
     from hydroarm.plant.compiled import rnea_details_batch
 
-    AB, hyd = fluid_arrays(model, env)
+    AB, FB = fluid_arrays(model, env)
     P = model.packed
     tau = np.empty((N, n))
     W = np.empty((N, n, 6))
@@ -453,8 +451,8 @@ def inverse_dynamics_details(
     ps = np.empty((N, n, 3))
     V = np.empty((N, n, 6))
     A = np.empty((N, n, 6))
-    rnea_details_batch(AB, hyd, Q, QD, QDD, B, F, use, bool(friction), tau, W, Rs, ps, V, A)
-    _warn_reynolds(model, hyd, 3)
+    rnea_details_batch(AB, FB, Q, QD, QDD, B, F, use, bool(friction), tau, W, Rs, ps, V, A)
+    _warn_reynolds(model, FB, 3)
     # world poses of the vehicle at each sample, then of the link frames
     if bm.moving:
         pose = np.array([bm.state(float(tk)).pose for tk in ts])

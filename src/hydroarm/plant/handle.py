@@ -54,7 +54,7 @@ from hydroarm.plant.compiled import (
     rnea_batch,
     workspace_size,
 )
-from hydroarm.plant.packed import pack_model, packed_links, packed_segments, unpack
+from hydroarm.plant.packed import pack_model, packed_fluid_size, packed_links, unpack
 
 #: status bits of the fast-path kernels (BAD_INPUT: a wrong length or a non-finite entry,
 #: nothing computed)
@@ -105,11 +105,14 @@ def base_at(base, t, out):
 
 
 @kernel
-def one_state_buffers(MB, WS, remax, b, limits, q, qd, x, base, t, friction, out, inverse):
-    """inverse_one's and forward_one's compiled body on their buffers (WS the workspace, remax
-    a fresh REMAX, b the base row's scratch): the checks, then τ = RNEA (``inverse``) or
-    q̈ = ABA of (q, q̇, x) into ``out``; returns the status bits."""
-    AB, hyd, _ = unpack(MB)
+def one_state_buffers(MB, WS, FB, b, limits, q, qd, x, base, t, friction, out, inverse):
+    """inverse_one's and forward_one's compiled body on their buffers (WS the workspace, FB
+    the call's own fluid buffer (its scratch and REMAX written), b the base row's scratch): the
+    checks, then τ = RNEA (``inverse``) or q̈ = ABA of (q, q̇, x) into ``out``; returns the
+    status bits."""
+    AB, FB0, _ = unpack(MB)
+    for k in range(FB0.shape[0]):
+        FB[k] = FB0[k]
     m = arm_model(AB)
     n = m.parent.shape[0]
     if not (same_length(n, q, qd, x, out) and math.isfinite(t)):
@@ -117,14 +120,13 @@ def one_state_buffers(MB, WS, remax, b, limits, q, qd, x, base, t, friction, out
     if not (all_finite(q) and all_finite(qd) and all_finite(x)):
         return BAD_INPUT
     base_at(base, t, b)
-    h = (hyd[0], hyd[1], hyd[2], hyd[3], hyd[4], hyd[5], remax, hyd[7])
-    fl, d = plant_workspace(h, WS, n)
+    fl, d = plant_workspace(FB, WS, n)
     # fext (d.f here) is never read: use_fext is False
     if inverse:
         inverse_state(m, fl, d, q, qd, x, b, d.f, False, friction, out)
     else:
         forward_state(m, fl, d, q, qd, x, b, d.f, False, friction, out)
-    return prepared_status(out, remax, limits)
+    return prepared_status(out, fl.REMAX, limits)
 
 
 @jit
@@ -133,18 +135,18 @@ def inverse_one(MB, limits, q, qd, qdd, base, t, friction, tau):
     ignored for ``friction``), the base row ``base`` at time ``t``; returns the status bits
     (BAD_INPUT: nothing computed)."""
     WS = np.empty(workspace_size(packed_links(MB)))
-    remax = np.zeros(packed_segments(MB))
+    FB = np.empty(packed_fluid_size(MB))
     b = np.empty(BASE_LEN)
-    return one_state_buffers(MB, WS, remax, b, limits, q, qd, qdd, base, t, friction, tau, True)
+    return one_state_buffers(MB, WS, FB, b, limits, q, qd, qdd, base, t, friction, tau, True)
 
 
 @jit
 def forward_one(MB, limits, q, qd, tau, base, t, friction, qdd):
     """q̈ (n,) for one state on MB, as inverse_one; returns the status bits."""
     WS = np.empty(workspace_size(packed_links(MB)))
-    remax = np.zeros(packed_segments(MB))
+    FB = np.empty(packed_fluid_size(MB))
     b = np.empty(BASE_LEN)
-    return one_state_buffers(MB, WS, remax, b, limits, q, qd, tau, base, t, friction, qdd, False)
+    return one_state_buffers(MB, WS, FB, b, limits, q, qd, tau, base, t, friction, qdd, False)
 
 
 class Dynamics:
@@ -167,7 +169,7 @@ class Dynamics:
         self.env = as_environment(env)
         self.base = as_base_motion(base)
         self.n = model.dof
-        self.AB, self._hyd = fluid_arrays(model, self.env)
+        self.AB, self._FB = fluid_arrays(model, self.env)
         self._MB = pack_model(model, self.env)
         self._limits = np.array(model.derived("hydro.re_limits", _reynolds_limits), dtype=float)
         self._field = field_mode(self.env)
@@ -227,19 +229,19 @@ class Dynamics:
         B = base_array(self.base, t, N, self.env)
         F, use = fext_array(self.model, fext, N, single)
         out = np.empty((N, self.n))
-        hyd = self._fresh_hyd()
-        batch(self.AB, hyd, Q, QD, X, B, F, use, bool(friction), out)
-        _warn_reynolds(self.model, hyd, stacklevel + 1)  # + this frame
+        FB = self._fresh_fluid()
+        batch(self.AB, FB, Q, QD, X, B, F, use, bool(friction), out)
+        _warn_reynolds(self.model, FB, stacklevel + 1)  # + this frame
         return _finish(out, single)
 
     def _base_row(self) -> np.ndarray:
         """The base row (BASE_LEN,) at t = 0."""
         return base_array(self.base, 0.0, 1, self.env)[0]
 
-    def _fresh_hyd(self) -> tuple:
-        """The packed fluid with a fresh REMAX (the kernels write it; one per call)."""
-        h = self._hyd
-        return (h[0], h[1], h[2], h[3], h[4], h[5], np.zeros(h[6].shape[0]), h[7])
+    def _fresh_fluid(self) -> np.ndarray:
+        """A fresh copy of the fluid buffer FB (the stage writes its scratch and REMAX: one
+        per call, so that the handle is thread-safe)."""
+        return self._FB.copy()
 
     # ------------------------------------------------------------------ the rest
     def mass_matrix(self, q, t=0.0) -> np.ndarray:
@@ -263,7 +265,7 @@ class Dynamics:
         M = np.empty((N, n, n))
         if self._field:
             B = base_array(self.base, t, N, self.env)
-            crba_batch(self.AB, self._hyd, Q, B, M)
+            crba_batch(self.AB, self._fresh_fluid(), Q, B, M)
             return _finish(M, single)
         crba_batch_rigid(self.AB, Q, M)
         return _finish(M, single)

@@ -6,10 +6,11 @@ place), so the Python driver can show progress, bound memory (the base array hol
 chunk's half steps) and stop cleanly. Fixed-step methods: classic RK4 (method 0) and
 semi-implicit (symplectic) Euler, q̇ ← q̇ + dt q̈(q, q̇), q ← q + dt q̇ (method 1).
 
-The plant is the arm buffer ``AB`` (dynamics/arrays.py) in its fluid ``hyd`` (hydro/packing.py),
-stepped by plant/compiled.py's forward_state on one workspace.
+The plant is the arm buffer ``AB`` (dynamics/arrays.py) in its fluid buffer ``FB``
+(hydro/fluid_arrays.py; the run's own: the stage writes its scratch and REMAX), stepped by
+plant/compiled.py's forward_state on one workspace.
 
-Controllers (the controller's own model ``cAB``/``chyd`` and base array ``CBASE``):
+Controllers (the controller's own model ``cAB``/``cFB`` and base array ``CBASE``):
 0 none (τ = 0), 1 PID τ = Kp e + Kd ė + Ki I + τ_ff, 2 the same + G(q_m) (gravity and
 buoyancy of the controller's model), 3 computed torque τ = RNEA_c(q_m, q̇_m, q̈_r + Kp e + Kd ė)
 (friction of the controller's model included). e = q_r − q_m with q_m the measured position
@@ -79,9 +80,9 @@ def stop_torque(q, qd, lo, hi, k, d, out):
 @jit
 def run_chunk(
     AB,
-    hyd,
+    FB,
     cAB,
-    chyd,
+    cFB,
     x,
     tau_hold,
     k0,
@@ -130,8 +131,8 @@ def run_chunk(
     cm = arm_model(cAB)
     n = m.parent.shape[0]
     friction = True
-    fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
-    cfl, cd = plant_workspace(chyd, np.empty(workspace_size(n)), n)
+    fl, d = plant_workspace(FB, np.empty(workspace_size(n)), n)
+    cfl, cd = plant_workspace(cFB, np.empty(workspace_size(n)), n)
     fext = np.zeros((n, 6))
     qm = np.empty(n)
     qdm = np.empty(n)

@@ -50,12 +50,12 @@ SimulationError = DivergenceError
 class _Prepared:
     """Everything the compiled loop takes, built once per run."""
 
-    #: the plant's arm buffer (dynamics/arrays.py) and fluid (hydro/packing.py), and the
-    #: controller's model's
+    #: the plant's arm buffer (dynamics/arrays.py) and fluid buffer (hydro/fluid_arrays.py),
+    #: and the controller's model's
     AB: np.ndarray
-    hyd: tuple
+    FB: np.ndarray
     AB_c: np.ndarray
-    chyd: tuple
+    FB_c: np.ndarray
     ctrl: int
     kp: np.ndarray
     kd: np.ndarray
@@ -87,8 +87,8 @@ def prepare(sc) -> _Prepared:
     _check_controller_model(sc)
     model = sc.model
     P = model.packed
-    AB, hyd = fluid_arrays(model, sc.environment)
-    AB_c, chyd = fluid_arrays(sc.controller.model, sc.controller.environment)
+    AB, FB = fluid_arrays(model, sc.environment)
+    AB_c, FB_c = fluid_arrays(sc.controller.model, sc.controller.environment)
     counts = int(sc.controller.encoder_counts_per_rev or 0)
     enc = np.where(P.joint_type == PRISMATIC, 0.0, 2 * math.pi / counts if counts > 0 else 0.0)
     lim = np.concatenate(
@@ -96,9 +96,9 @@ def prepare(sc) -> _Prepared:
     )
     return _Prepared(
         AB=AB,
-        hyd=hyd,
+        FB=FB,
         AB_c=AB_c,
-        chyd=chyd,
+        FB_c=FB_c,
         ctrl=_control_code(sc.controller),
         kp=np.array(sc.controller.kp, dtype=float),  # a writable copy: one kernel signature
         kd=np.array(sc.controller.kd, dtype=float),
@@ -233,7 +233,7 @@ def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
         REF = _reference(sc, c0, c1)
         NOISE = _noise(sc, rng, c1 - c0)
         status, k_next, n_events = run_chunk(
-            p.AB, p.hyd, p.AB_c, p.chyd, x, tau_hold, k, k1, float(sc.dt), method, ce, oe,
+            p.AB, p.FB, p.AB_c, p.FB_c, x, tau_hold, k, k1, float(sc.dt), method, ce, oe,
             BASE, CBASE, REF, NOISE, p.ctrl, p.kp, p.kd, p.ki, integral, p.anti_windup, p.kb,
             p.tau_max, p.saturate, p.enc_res, p.lim, p.enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS,
             n_events, flags, steps, c0, float(sc.step_tolerance),
