@@ -53,21 +53,21 @@ def main() -> None:
     for name, (env, base) in cases().items():
         dyn = hydroarm.Dynamics(arm, env, base)
         t = 0.5
-        AB, hyd = dyn.AB, dyn._fresh_hyd()
+        AB, FB = dyn.AB, dyn._fresh_fluid()
         b = hydroarm.plant.api.base_array(dyn.base, t, 1, dyn.env)[0]
         fext = np.zeros((n, 6))
         tau, a = dyn.inverse(q, qd, qdd, t), np.empty(n)
         out = np.empty(n)
         row = b if dyn._row is None else dyn._row
-        r_e = resolved(rnea, AB, hyd, q, qd, qdd, b, fext, False, True, out)
-        a_e = resolved(aba, AB, hyd, q, qd, tau, b, fext, False, True, a)
+        r_e = resolved(rnea, AB, FB, q, qd, qdd, b, fext, False, True, out)
+        a_e = resolved(aba, AB, FB, q, qd, tau, b, fext, False, True, a)
         inverse_one(dyn._MB, dyn._limits, q, qd, qdd, row, t, True, out)
         forward_one(dyn._MB, dyn._limits, q, qd, tau, row, t, True, a)
         assert np.array_equal(dyn.forward(q, qd, tau, t), hydroarm.forward_dynamics(
             arm, q, qd, tau, env, base, t))  # fmt: skip
         T = interleaved(
             {
-                "kernel": lambda: r_e(AB, hyd, q, qd, qdd, b, fext, False, True, out),
+                "kernel": lambda: r_e(AB, FB, q, qd, qdd, b, fext, False, True, out),
                 "handle kernel": lambda: inverse_one(
                     dyn._MB, dyn._limits, q, qd, qdd, row, t, True, out
                 ),
@@ -76,7 +76,7 @@ def main() -> None:
                     arm, q, qd, qdd, env, base, t
                 ),
                 "pin.rnea": lambda: pin.rnea(pm, pd, q, qd, qdd),
-                "aba kernel": lambda: a_e(AB, hyd, q, qd, tau, b, fext, False, True, a),
+                "aba kernel": lambda: a_e(AB, FB, q, qd, tau, b, fext, False, True, a),
                 "handle aba kernel": lambda: forward_one(
                     dyn._MB, dyn._limits, q, qd, tau, row, t, True, a
                 ),

@@ -8,11 +8,12 @@ import pytest
 import hydroarm
 from hydroarm.base_motion import ConstantAcceleration
 from hydroarm.errors import InputError
-from hydroarm.hydro.packing import hydro_arrays
+from hydroarm.hydro.fluid_arrays import pack_fluid, remax
 from hydroarm.plant.api import base_array, fluid_arrays
 from hydroarm.plant.packed import (
     aba_packed,
     pack_model,
+    packed_fluid,
     packed_workspace,
     rnea_packed,
     unpack,
@@ -58,19 +59,19 @@ def test_buffer_layout_round_trips_and_records_reynolds():
     arm = hydroarm.load_model("seed")
     env = ENVS["seawater+current"]
     MB = pack_model(arm, env)
-    AB, hyd, friction = unpack(MB)
-    ref = hydro_arrays(arm, env)
+    AB, FB, friction = unpack(MB)
     assert friction
     np.testing.assert_array_equal(AB, fluid_arrays(arm, env)[0])
-    for got, want in zip(hyd[:6], ref[:6], strict=True):
-        np.testing.assert_array_equal(got, np.asarray(want))
-    assert np.all(hyd[6] == 0.0)
+    np.testing.assert_array_equal(FB, pack_fluid(arm, env))
+    np.testing.assert_array_equal(packed_fluid(MB), FB)
+    assert np.all(remax(FB) == 0.0)
     q = np.zeros(arm.dof)
     qd = np.full(arm.dof, 2.0)
     b = base_array(hydroarm.FixedBase(), 0.0, 1, env)[0]
     aba_packed(MB, packed_workspace(MB), q, qd, np.zeros(arm.dof), b, np.empty(arm.dof))
-    remax = unpack(MB)[1][6]
-    assert np.all(remax[:3] > 1e3)  # every segment met the flow (links swing at 2 rad/s)
+    met = remax(packed_fluid(MB))
+    assert met.shape == (arm.packed.seg_link.shape[0],)
+    assert np.all(met[:3] > 1e3)  # every segment met the flow (links swing at 2 rad/s)
 
 
 def test_workspace_rejects_what_is_not_a_packed_buffer():

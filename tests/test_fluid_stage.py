@@ -1,7 +1,8 @@
 """The fluid stage (hydro/stage_nb.py) against the independent NumPy reference
-(tests/fluid_reference.py), term by term, and against the kernels it replaces
-(hydro/wrench_nb.py fluid_wrenches, hydro/field_nb.py field_link_wrench) to round-off; the
-link kinematics it reads are computed here with NumPy (kinematics.fk and a small recursion)."""
+(tests/fluid_reference.py), term by term, to round-off; the link kinematics it reads are
+computed here with NumPy (kinematics.fk and a small recursion). (The kernels it replaced,
+hydro/wrench_nb.py and hydro/field_nb.py, are gone, and so is the comparison against them: it
+held to 1e-13 of the wrench scale until they were deleted.)"""
 
 from __future__ import annotations
 
@@ -16,9 +17,8 @@ import hydroarm
 from fluid_reference import fluid_terms
 from hydroarm import Environment
 from hydroarm.base_motion import ConstantAcceleration, as_base_motion
-from hydroarm.dynamics.api import base_array
-from hydroarm.dynamics.packing import motion_subspace
-from hydroarm.hydro.field_nb import field_link_wrench
+from hydroarm.base_row import B_G, B_PV, B_RV, B_V0, BASE_LEN
+from hydroarm.dynamics.arrays import motion_subspace
 from hydroarm.hydro.fluid_arrays import (
     NO_FLUID,
     NPOWER,
@@ -27,22 +27,10 @@ from hydroarm.hydro.fluid_arrays import (
     fluid_model,
     pack_fluid,
 )
-from hydroarm.hydro.packing import hydro_arrays
-from hydroarm.hydro.stage_nb import (
-    B_G,
-    B_PV,
-    B_RV,
-    B_T,
-    B_U,
-    B_UD,
-    B_V0,
-    T_BUOYANCY,
-    fluid_inertia,
-    fluid_stage,
-)
-from hydroarm.hydro.wrench_nb import FL_G, FL_LEN, FL_U, FL_UD, FL_V, fluid_wrenches
+from hydroarm.hydro.stage_nb import T_BUOYANCY, fluid_inertia, fluid_stage
 from hydroarm.kinematics.fk import chain_frames
 from hydroarm.model.random import random_model
+from hydroarm.plant.api import base_array
 from test_hydro_field import rod
 
 SEED = hydroarm.load_model("seed")
@@ -118,30 +106,6 @@ def run_stage(model, env, q, qd, base=None, t=0.4, terms=True):
     )  # fmt: skip
 
 
-def todays_kernels(model, env, s):
-    """(f_h (n, 6), M_A,wet (n, 6, 6) or None, REMAX) of today's kernels at the state s."""
-    n = model.dof
-    hyd = hydro_arrays(model, env)
-    B = s["B"]
-    if not s["varying"]:
-        FL = np.zeros((n, FL_LEN))
-        for i in range(n):
-            R0 = s["T"][i, :3, :3]
-            FL[i, FL_V : FL_V + 6] = s["v"][i]
-            FL[i, FL_G : FL_G + 3] = s["g"][i]
-            FL[i, FL_U : FL_U + 3] = R0.T @ B[B_U : B_U + 3]
-            FL[i, FL_UD : FL_UD + 3] = R0.T @ B[B_UD : B_UD + 3]
-        out = np.zeros((n, 6))
-        fluid_wrenches(n, FL, hyd, out)
-        return -out, None, hyd[6]
-    out, dM, W = np.zeros((n, 6)), np.zeros((n, 6, 6)), np.zeros((6, 6))
-    for i in range(n):
-        Tw = s["Tw"][i]
-        Rw, pw = np.ascontiguousarray(Tw[:3, :3]), np.ascontiguousarray(Tw[:3, 3])
-        field_link_wrench(i, s["v"][i], s["g"][i], Rw, pw, B[B_T], hyd, out[i], dM[i], W)
-    return out, dM, hyd[6]
-
-
 def _states(n, k, seed):
     rng = np.random.default_rng(seed)
     return [(rng.uniform(-1.5, 1.5, n), rng.uniform(-1.5, 1.5, n)) for _ in range(k)]
@@ -173,39 +137,21 @@ def test_stage_equals_the_reference_term_by_term(model_name, env_name, base):
     assert largest > 0.5  # N or N·m: some link is in the water
 
 
-@pytest.mark.parametrize("base", [None, MOVING], ids=["fixed", "moving"])
-@pytest.mark.parametrize("env_name", list(ENVS))
-@pytest.mark.parametrize("model_name", list(MODELS))
-def test_stage_equals_todays_kernels(model_name, env_name, base):
-    """fluid_wrenches (uniform flow) and field_link_wrench (field mode) give the same wrench,
-    wetted added mass and REMAX to round-off."""
-    model, env = MODELS[model_name], ENVS[env_name]
-    for q, qd in _states(model.dof, 3, seed=5):
-        s = run_stage(model, env, q, qd, base, terms=False)
-        f, dM, remax = todays_kernels(model, env, s)
-        scale = np.abs(f).max()
-        np.testing.assert_allclose(s["fext"], f, rtol=0, atol=1e-13 * scale)
-        np.testing.assert_allclose(s["remax"], remax, rtol=1e-14, atol=0)
-        if dM is not None:
-            np.testing.assert_allclose(s["Iadd"], dM, rtol=0, atol=1e-14)
-
-
 @settings(max_examples=25, deadline=None)
 @given(
     st.lists(st.floats(-3.0, 3.0), min_size=6, max_size=6),
     st.floats(-0.4, 0.3),
     st.floats(0.0, 3.0),
 )
-def test_stage_equals_todays_field_kernel_at_random_states(x, surface_z, t):
+def test_stage_equals_the_reference_at_random_field_states(x, surface_z, t):
     """Random seed-arm states, surface heights (cutting any link or none) and times."""
     env = ENVS["surface, waves, profile, no Munk"].with_(surface_z=surface_z)
     s = run_stage(SEED, env, np.array(x[:3]), np.array(x[3:]), MOVING, t=t)
-    f, dM, remax = todays_kernels(SEED, env, s)
-    np.testing.assert_allclose(s["fext"], f, rtol=0, atol=1e-13 * max(np.abs(f).max(), 1.0))
-    np.testing.assert_allclose(s["Iadd"], dM, rtol=0, atol=1e-14)
     ref = fluid_terms(SEED, env, s["Tw"], s["v"], t)
     scale = max(np.abs(ref["terms"]).max(), 1.0)
     np.testing.assert_allclose(s["FT"], ref["terms"], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(s["FT"].sum(axis=1), s["fext"], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(s["Iadd"], ref["Iadd"], rtol=0, atol=1e-12)
 
 
 def test_fluid_inertia_is_the_stages_wetted_added_mass():
@@ -381,7 +327,7 @@ def test_link_poses_follow_the_parent_indices_of_a_tree(world):
     n = parent.shape[0]
     R = np.array([rpy_to_matrix(rng.uniform(-np.pi, np.pi, 3)) for _ in range(n)])
     p = rng.normal(size=(n, 3))
-    base = np.zeros(34)
+    base = np.zeros(BASE_LEN)
     Rv = rpy_to_matrix((0.3, -0.2, 1.1))
     base[B_RV : B_RV + 9], base[B_PV : B_PV + 3] = Rv.ravel(), (1.0, -2.0, 0.5)
     Rw, pw = np.zeros((n, 3, 3)), np.zeros((n, 3))
