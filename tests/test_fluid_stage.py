@@ -14,11 +14,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import hydroarm
-from fluid_reference import fluid_terms
+from fluid_reference import TERMS, fluid_terms
 from hydroarm import Environment
 from hydroarm.base_motion import ConstantAcceleration, as_base_motion
 from hydroarm.base_row import B_G, B_PV, B_RV, B_V0, BASE_LEN
 from hydroarm.dynamics.arrays import motion_subspace
+from hydroarm.hydro.added_mass import added_mass_matrices
 from hydroarm.hydro.fluid_arrays import (
     NO_FLUID,
     NPOWER,
@@ -31,6 +32,7 @@ from hydroarm.hydro.stage_nb import T_BUOYANCY, fluid_inertia, fluid_stage
 from hydroarm.kinematics.fk import chain_frames
 from hydroarm.model.random import random_model
 from hydroarm.plant.api import base_array
+from hydroarm.plant.breakdown import breakdown_and_power, project
 from test_hydro_field import rod
 
 SEED = hydroarm.load_model("seed")
@@ -341,3 +343,57 @@ def test_link_poses_follow_the_parent_indices_of_a_tree(world):
         T[i] = T[int(parent[i])] @ Ti
         np.testing.assert_allclose(Rw[i], T[i][:3, :3], rtol=0, atol=1e-14)
         np.testing.assert_allclose(pw[i], T[i][:3, 3], rtol=0, atol=1e-14)
+
+
+# ------------------------------------- the breakdown (plant/breakdown.py) against the reference
+BREAKDOWN_ENVS = (
+    "current",
+    "ramped current",
+    "current, no Munk moment",
+    "surface cutting links",
+    "surface, waves, profile, no Munk",
+)
+
+
+@pytest.mark.parametrize("env_name", BREAKDOWN_ENVS)
+@pytest.mark.parametrize("model_name", ["seed", "random 4"])
+def test_breakdown_fluid_parts_and_powers_equal_the_reference(model_name, env_name):
+    """hydro_breakdown's fluid parts are the reference's terms projected onto the joints
+    (−buoyancy, −added-mass Coriolis, −fluid acceleration, −drag; added mass M a with the
+    constant or the wetted M_A of the reference) and breakdown_and_power's powers its powers
+    summed over the links, on a moving base: the breakdown reads the stage's terms, so this
+    is what keeps it tied to formulas independent of the stage."""
+    model, env = MODELS[model_name], ENVS[env_name]
+    n = model.dof
+    rng = np.random.default_rng(17)
+    Q, QD, QDD = rng.uniform(-1.5, 1.5, (3, 4, n))
+    ts = np.array([0.1, 0.7, 1.3, 2.2])
+    parts, power = breakdown_and_power(model, Q, QD, QDD, env, base=MOVING, t=ts)
+    A = hydroarm.inverse_dynamics_details(model, Q, QD, QDD, env, MOVING, ts).link_acceleration
+    MA = added_mass_matrices(model, env.density) if env.added_mass else np.zeros((n, 6, 6))
+    fw = {name: np.zeros((4, n, 6)) for name in (*TERMS, "added_mass")}
+    powers = np.zeros((4, 3))
+    for k in range(4):
+        s = run_stage(model, env, Q[k], QD[k], MOVING, t=ts[k])
+        ref = fluid_terms(model, env, s["Tw"], s["v"], ts[k])
+        for j, name in enumerate(TERMS):
+            fw[name][k] = ref["terms"][:, j]
+        M = MA if ref["Iadd"] is None else ref["Iadd"]
+        fw["added_mass"][k] = np.einsum("nij,nj->ni", M, A[k])
+        powers[k] = ref["powers"].sum(axis=0)
+    Fj, Tall = chain_frames(model, Q)
+    want = {
+        "buoyancy": project(model, Fj, Tall, -fw["buoyancy"]),
+        "added_mass": project(model, Fj, Tall, fw["added_mass"]),
+        "added_mass_coriolis": project(model, Fj, Tall, -fw["added_mass_coriolis"]),
+        "fluid_acceleration": project(model, Fj, Tall, -fw["fluid_acceleration"]),
+        "drag": project(model, Fj, Tall, -fw["drag"]),
+    }
+    scale = max(np.abs(w).max() for w in want.values())
+    assert scale > 0.1  # N·m: the fluid acts
+    for name, w in want.items():
+        got = getattr(parts, name)
+        np.testing.assert_allclose(got, w, rtol=0, atol=1e-11 * scale, err_msg=name)
+    got = np.column_stack([power.dissipation, power.flow, power.munk])
+    pscale = max(np.abs(powers).max(), 1e-3)
+    np.testing.assert_allclose(got, powers, rtol=0, atol=1e-11 * pscale)

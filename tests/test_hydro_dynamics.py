@@ -252,7 +252,8 @@ def test_fluid_mass_matrix_is_rigid_plus_strip_added_mass():
 
 
 def test_breakdown_sums_to_the_kernel_torque_with_every_effect():
-    """The NumPy breakdown (independent fluid formulas) sums to the compiled τ."""
+    """The breakdown (the stage's terms projected with NumPy, the rigid parts) sums to the
+    recursion's τ (the fluid's terms against independent formulas: tests/test_fluid_stage.py)."""
     env = SEA.with_(current=(0.2, 0.1, -0.05), current_schedule=((0.0, 4.0), (1.0, 2.0)))
     base = hydroarm.ConstantAcceleration(
         linear_acceleration=(0.3, 0.05, 0.0),

@@ -1,8 +1,11 @@
 """Field mode in the dynamics: free surface, waves and current profiles inside the recursions.
 
-The compiled field kernel (hydro/field_nb.py) against the independent NumPy breakdown, the
-uniform-current path, vacuum above the surface, buoyancy against submerged length, continuity
-across the surface, and a vertical cylinder in a wave by hand (Morison)."""
+The compiled fluid stage's field mode (hydro/stage_nb.py) through the recursions: the breakdown
+by effect summing to τ (the stage's terms projected with NumPy against the recursion's
+composition; the terms themselves are checked against the independent NumPy reference in
+tests/test_fluid_stage.py), the uniform-current path, vacuum above the surface, buoyancy
+against submerged length, continuity across the surface, and a vertical cylinder in a wave by
+hand (Morison)."""
 
 from __future__ import annotations
 
@@ -81,8 +84,8 @@ def test_constant_profile_table_equals_the_uniform_current():
 
 @pytest.mark.parametrize("munk", [True, False])
 def test_breakdown_sums_to_the_field_kernel_with_waves_surface_and_profile(munk):
-    """The NumPy field breakdown (independent formulas) sums to the compiled τ; links cross
-    the (wavy) surface; a moving vehicle."""
+    """The field breakdown (the stage's terms, projected with NumPy) sums to the recursion's
+    τ; links cross the (wavy) surface; a moving vehicle."""
     env = SEA.with_(
         surface_z=0.05,
         depth=20.0,

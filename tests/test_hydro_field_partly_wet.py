@@ -1,9 +1,9 @@
 """A link cut by the free surface: where its added-mass velocity terms take the flow, and its
 buoyancy with a `buoyancy_center` override (docs/hydrodynamics.md, "Free surface").
 
-Both the compiled field kernel (hydro/field_nb.py, through inverse_dynamics) and the NumPy
-breakdown (plant/breakdown.py) are checked; the buoyancy against a strip-theory reference
-written here with NumPy alone."""
+Both the compiled fluid stage (hydro/stage_nb.py, through inverse_dynamics) and the breakdown
+(plant/breakdown.py, the stage's terms projected) are checked; the buoyancy against a
+strip-theory reference written here with NumPy alone."""
 
 from __future__ import annotations
 
@@ -179,8 +179,9 @@ def test_hydrodynamics_doc_override_worked_example():
 
 
 def test_override_rod_partly_wet_breakdown_sums_to_the_kernel_in_a_sheared_current_and_waves():
-    """Moving, partly wet, in a current profile and a wave: the breakdown's parts (NumPy, the
-    shifted centre for the buoyancy and the Kirchhoff flow) sum to the compiled τ."""
+    """Moving, partly wet, in a current profile and a wave: the breakdown's parts (the stage's
+    terms: the shifted centre for the buoyancy and the Kirchhoff flow) sum to the recursion's
+    τ."""
     env = SEA.with_(
         surface_z=-0.2,
         depth=20.0,
