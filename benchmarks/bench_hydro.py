@@ -38,8 +38,8 @@ def main() -> None:
     q, qd, tau = rng.uniform(-1, 1, (3, n))
     Q, QD, QDD = rng.uniform(-1, 1, (3, N_BATCH, n))
     pm, pd = pinocchio_model(arm)
-    AB_w, hyd_w = fluid_arrays(arm, env)
-    AB_v, hyd_v = fluid_arrays(arm, None)
+    AB_w, FB_w = fluid_arrays(arm, env)
+    AB_v, FB_v = fluid_arrays(arm, None)
     base_w = base_array(hydroarm.FixedBase(), 0.0, 1, env)[0]
     base_v = base_array(hydroarm.FixedBase(), 0.0, 1, None)[0]
     BASE_W = np.tile(base_w, (N_BATCH, 1))
@@ -49,13 +49,13 @@ def main() -> None:
     a = np.empty(n)
     TAU = np.empty((N_BATCH, n))
     # compile, and the same numbers as the public functions
-    aba(AB_w, hyd_w, q, qd, tau, base_w, fext, False, True, a)
+    aba(AB_w, FB_w, q, qd, tau, base_w, fext, False, True, a)
     assert np.allclose(a, hydroarm.forward_dynamics(arm, q, qd, tau, env=env), atol=1e-10)
-    rnea_batch(AB_w, hyd_w, Q, QD, QDD, BASE_W, FEXT, False, True, TAU)
+    rnea_batch(AB_w, FB_w, Q, QD, QDD, BASE_W, FEXT, False, True, TAU)
     assert np.allclose(TAU, hydroarm.inverse_dynamics(arm, Q, QD, QDD, env=env), atol=1e-10)
 
-    args_w = (AB_w, hyd_w, q, qd, tau, base_w, fext, False, True, a)
-    args_v = (AB_v, hyd_v, q, qd, tau, base_v, fext, False, True, a)
+    args_w = (AB_w, FB_w, q, qd, tau, base_w, fext, False, True, a)
+    args_v = (AB_v, FB_v, q, qd, tau, base_v, fext, False, True, a)
     aba_e = resolved(aba, *args_w)
     MB_w, MB_v = pack_model(arm, env), pack_model(arm, None)
     WS = packed_workspace(MB_w)
@@ -70,8 +70,8 @@ def main() -> None:
             "aba_w": lambda: aba_e(*args_w),
             "aba_v": lambda: aba_e(*args_v),
             "aba_wd": lambda: aba(*args_w),
-            "id_w": lambda: rnea_batch(AB_w, hyd_w, Q, QD, QDD, BASE_W, FEXT, False, True, TAU),
-            "id_v": lambda: rnea_batch(AB_v, hyd_v, Q, QD, QDD, BASE_V, FEXT, False, True, TAU),
+            "id_w": lambda: rnea_batch(AB_w, FB_w, Q, QD, QDD, BASE_W, FEXT, False, True, TAU),
+            "id_v": lambda: rnea_batch(AB_v, FB_v, Q, QD, QDD, BASE_V, FEXT, False, True, TAU),
             "p_aba": lambda: pin.aba(pm, pd, q, qd, tau),
             "p_rnea": lambda: pin.rnea(pm, pd, q, qd, tau),
         }
