@@ -353,3 +353,20 @@ def test_one_handle_serves_several_threads():
     for k, got in enumerate(results):
         rows = [want[j] for j in range(k % 2, 64, 2) for _ in range(5)]
         np.testing.assert_array_equal(np.array(got), np.array(rows))
+
+
+@pytest.mark.parametrize("name", ["current", "waves"])
+def test_the_handle_writes_none_of_its_shared_buffers(name):
+    """The fluid buffer holds the stage's scratch and REMAX: the handle copies it per call
+    (fast path, batches, the wet mass matrix), so its packed buffers stay as packed and
+    threads may share a handle."""
+    dyn = Dynamics(SEED, ENVS[name])
+    MB, FB = dyn._MB.copy(), dyn._FB.copy()
+    q, qd = np.array([0.3, -0.7, 0.5]), np.array([2.0, -1.5, 2.5])
+    tau = dyn.inverse(q, qd, qd, 0.2)
+    dyn.forward(q, qd, tau, 0.2)
+    dyn.inverse(np.tile(q, (2, 1)), np.tile(qd, (2, 1)), np.tile(qd, (2, 1)), 0.2)
+    dyn.mass_matrix(np.tile(q, (2, 1)), 0.2)
+    np.testing.assert_array_equal(dyn._MB, MB)
+    np.testing.assert_array_equal(dyn._FB, FB)
+    assert np.abs(tau - hydroarm.inverse_dynamics(SEED, q, qd, qd, None)).max() > 1e-3
