@@ -17,7 +17,8 @@ schedule or a moving base the base row is built for each ``t`` (``api.base_array
 
 The module functions (``hydroarm.inverse_dynamics``, …) use a handle per (model, env, base),
 kept on the model (``prepared``). A handle allocates its scratch per call inside the compiled
-code, so one handle may serve several threads.
+code (the workspace, and a copy of its fluid buffer, which holds the fluid stage's scratch and
+REMAX), so one handle may serve several threads.
 """
 
 from __future__ import annotations
