@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -202,3 +204,27 @@ def test_seed_arm_doc_numbers():
     assert 1.7e4 < re < 1.9e4
     # the forearm's added inertia about joint 3, rho pi r^2 L^3 / 3
     assert abs(sea.density * np.pi * 0.03**2 * 0.35**3 / 3 - 0.041459) < 5e-7
+
+
+def test_architecture_doc_skin_friction_example():
+    """docs/architecture.md, "How to add a fluid effect": a rod sliding along its axis through
+    still seawater feels the axial skin friction ½ ρ π D C_f L q̇² alone (no cross-flow drag,
+    no added mass along the axis, weight and buoyancy across the joint)."""
+    from hydroarm.model.build import build_model
+    from test_hydro_dynamics import rod_dict
+
+    spec = rod_dict(L=0.5, D=0.05, skin_friction=0.005)
+    spec["links"][0]["joint"] |= {"type": "prismatic", "axis": [1.0, 0.0, 0.0]}
+    rod = build_model(spec, "test:sliding-rod")
+    sea = hydroarm.Environment.seawater()
+    assert sea.density == 1026.0
+    tau = hydroarm.inverse_dynamics(rod, [0.0], [0.5], [0.0], env=sea, friction=False)
+    expected = 0.5 * 1026.0 * math.pi * 0.05 * 0.005 * 0.5 * 0.5**2
+    assert f"{expected:.6g}" == "0.0503637"  # the number the page gives
+    assert tau[0] == pytest.approx(expected, rel=1e-12)
+    parts = hydroarm.hydro_breakdown(rod, [0.0], [0.5], [0.0], env=sea)
+    assert parts.drag[0] == pytest.approx(expected, rel=1e-12)
+    # without the coefficient the joint pushes nothing
+    spec["links"][0]["hydro"]["segments"][0]["skin_friction"] = 0.0
+    plain = build_model(spec, "test:sliding-rod-smooth")
+    assert abs(hydroarm.inverse_dynamics(plain, [0.0], [0.5], [0.0], env=sea)[0]) < 1e-12
