@@ -145,3 +145,78 @@ def test_kernel_option_refuses_to_allocate():
         _without_nrt(_allocates, 2)
     with pytest.raises(numba.core.errors.NumbaError, match=refused):
         _without_nrt(_returns_new_array, np.zeros(2))
+
+
+def _compiled_functions() -> dict[Path, list]:
+    """Every module's functions decorated with hydroarm.jit's decorators (ast nodes)."""
+    import ast
+
+    found = {}
+    for path in sorted(SRC.rglob("*.py")):
+        text = path.read_text(encoding="utf-8")
+        if not USES_JIT.search(text):
+            continue
+        found[path] = [
+            node
+            for node in ast.walk(ast.parse(text))
+            if isinstance(node, ast.FunctionDef)
+            and any(
+                isinstance(d, ast.Name) and d.id in ("jit", "kernel", "views")
+                for d in node.decorator_list
+            )  # fmt: skip
+        ]
+    return found
+
+
+#: the kernels the loop and the post-processing (and the handle) share: the per-state plant, the
+#: algorithms, the fluid stage
+SHARED = {
+    "inverse_state", "forward_state", "external_wrenches", "wet_inertia_state",
+    "kinematics_pass", "rnea_forces", "rnea_state", "aba_passes", "aba_state", "crba_core",
+    "fluid_stage", "fluid_inertia",
+}  # fmt: skip
+
+
+def test_compiled_calls_pass_no_bool_constant_to_a_shared_kernel():
+    """A True/False written in a call from compiled code is typed Literal[bool]: Numba compiles
+    the callee, and every callee below it, once more for each such constant (the first run
+    compiled inverse_state three times and rnea_forces four: benchmarks/README.md, "The first
+    hydroarm simulate"). The shared kernels take their flags as bool values (np.bool_(...), a
+    comparison, or an argument from Python). (A constant that selects one branch of a small
+    entry, as the handle's ``inverse``, compiles only that branch: not a repeat.)"""
+    import ast
+
+    functions = _compiled_functions()
+    compiled = {f.name for fs in functions.values() for f in fs}
+    assert compiled >= SHARED, SHARED - compiled
+    found = []
+    for path, fs in functions.items():
+        for f in fs:
+            for call in ast.walk(f):
+                if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name)):
+                    continue
+                if call.func.id not in SHARED:
+                    continue
+                args = [*call.args, *(k.value for k in call.keywords)]
+                if any(isinstance(a, ast.Constant) and isinstance(a.value, bool) for a in args):
+                    found.append(f"{path.relative_to(SRC)}:{call.lineno}: {call.func.id}(...)")
+    assert not found, "bool constants passed to shared kernels:\n" + "\n".join(found)
+
+
+def test_np_bool_of_a_constant_is_one_bool_signature():
+    """The idiom the kernels use for a fixed flag: np.bool_(True) and np.bool_(False) reach a
+    compiled callee as one `bool` signature, where the bare constants make two (Literal)."""
+
+    def callee(flag):
+        return 1 if flag else 2
+
+    plain = numba.njit(callee)
+    literal = numba.njit(callee)
+
+    @numba.njit
+    def caller():
+        return plain(np.bool_(True)) + plain(np.bool_(False)) + literal(True) + literal(False)
+
+    assert caller() == 6
+    assert [str(s) for s in plain.signatures] == ["(bool,)"]
+    assert len(literal.signatures) == 2

@@ -128,8 +128,8 @@ def aba_state(m, d, q, qd, tau, base, fext, use_fext, friction, qdd):
         for i in range(m.parent.shape[0]):
             for k in range(6):
                 d.fext[i, k] = fext[i, k]
-    kinematics_pass(m, d, q, qd, qd, base, False)
-    aba_passes(m, d, qd, tau, base, use_fext, False, friction, qdd)
+    kinematics_pass(m, d, q, qd, qd, base, np.bool_(False))  # bool values: rnea_state
+    aba_passes(m, d, qd, tau, base, use_fext, np.bool_(False), friction, qdd)
 
 
 @kernel

@@ -84,14 +84,14 @@ def crba_buffers(AB, WS, Q, MM):
     m = arm_model(AB)
     d = arm_data(WS, m.parent.shape[0])
     for k in range(Q.shape[0]):
-        crba_core(m, d, Q[k], False, MM[k])
+        crba_core(m, d, Q[k], np.bool_(False), MM[k])  # a bool: rnea_state
 
 
 @kernel
 def crba_one(AB, WS, q, M):
     """crba_core for one configuration on the buffers AB and WS."""
     m = arm_model(AB)
-    crba_core(m, arm_data(WS, m.parent.shape[0]), q, False, M)
+    crba_core(m, arm_data(WS, m.parent.shape[0]), q, np.bool_(False), M)
 
 
 @jit

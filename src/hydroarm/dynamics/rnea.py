@@ -99,8 +99,10 @@ def rnea_state(m, d, q, qd, qdd, base, fext, use_fext, friction, tau):
         for i in range(m.parent.shape[0]):
             for k in range(6):
                 d.fext[i, k] = fext[i, k]
-    kinematics_pass(m, d, q, qd, qdd, base, True)
-    rnea_forces(m, d, qd, qdd, use_fext, False, friction, tau)
+    # np.bool_: bool values, not constants (a constant is typed Literal[bool], one more
+    # compilation of the callee per value: docs/architecture.md, one signature per kernel)
+    kinematics_pass(m, d, q, qd, qdd, base, np.bool_(True))
+    rnea_forces(m, d, qd, qdd, use_fext, np.bool_(False), friction, tau)
 
 
 @kernel

@@ -73,8 +73,10 @@ def inverse_state(m, fl, d, q, qd, qdd, base, fext, use_fext, friction, tau):
     """τ (n,) for one state: the kinematics pass, the fluid stage, rnea_forces (module
     docstring). d keeps R, p, v, a, f of every link afterwards. Allocation-free."""
     ext = external_wrenches(fl, d, fext, use_fext)
-    kinematics_pass(m, d, q, qd, qdd, base, True)
-    wet = fluid_stage(fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, False, d.IC, d.X66)
+    kinematics_pass(m, d, q, qd, qdd, base, np.bool_(True))  # a bool, not a Literal[bool]
+    wet = fluid_stage(
+        fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, np.bool_(False), d.IC, d.X66
+    )
     rnea_forces(m, d, qd, qdd, ext, wet, friction, tau)
 
 
@@ -82,8 +84,10 @@ def inverse_state(m, fl, d, q, qd, qdd, base, fext, use_fext, friction, tau):
 def forward_state(m, fl, d, q, qd, tau, base, fext, use_fext, friction, qdd):
     """q̈ (n,) for one state: the kinematics pass, the fluid stage, aba_passes. Allocation-free."""
     ext = external_wrenches(fl, d, fext, use_fext)
-    kinematics_pass(m, d, q, qd, qd, base, False)
-    wet = fluid_stage(fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, False, d.IC, d.X66)
+    kinematics_pass(m, d, q, qd, qd, base, np.bool_(False))
+    wet = fluid_stage(
+        fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, np.bool_(False), d.IC, d.X66
+    )
     aba_passes(m, d, qd, tau, base, ext, wet, friction, qdd)
 
 

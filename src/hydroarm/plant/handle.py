@@ -121,9 +121,9 @@ def one_state_buffers(MB, WS, remax, b, limits, q, qd, x, base, t, friction, out
     fl, d = plant_workspace(h, WS, n)
     # fext (d.f here) is never read: use_fext is False
     if inverse:
-        inverse_state(m, fl, d, q, qd, x, b, d.f, False, friction, out)
+        inverse_state(m, fl, d, q, qd, x, b, d.f, np.bool_(False), friction, out)
     else:
-        forward_state(m, fl, d, q, qd, x, b, d.f, False, friction, out)
+        forward_state(m, fl, d, q, qd, x, b, d.f, np.bool_(False), friction, out)
     return prepared_status(out, remax, limits)
 
 

@@ -114,9 +114,9 @@ def packed_buffers(MB, WS, q, qd, x, base, out, inverse):
     fl, d = plant_workspace(hyd, WS, m.parent.shape[0])
     # fext (d.f here) is never read: use_fext is False
     if inverse:
-        inverse_state(m, fl, d, q, qd, x, base, d.f, False, friction, out)
+        inverse_state(m, fl, d, q, qd, x, base, d.f, np.bool_(False), friction, out)
     else:
-        forward_state(m, fl, d, q, qd, x, base, d.f, False, friction, out)
+        forward_state(m, fl, d, q, qd, x, base, d.f, np.bool_(False), friction, out)
 
 
 @jit

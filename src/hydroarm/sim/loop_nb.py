@@ -129,7 +129,12 @@ def run_chunk(
     m = arm_model(AB)
     cm = arm_model(cAB)
     n = m.parent.shape[0]
-    friction = True
+    # the switches as bool values, not constants written in the calls: Numba compiles a
+    # callee (and all of its callees) once per Literal[bool] combination it is passed, and
+    # the post-processing passes them from Python (docs/architecture.md)
+    friction = np.bool_(True)  # the plant's joint friction
+    no_fext = np.bool_(False)  # no wrench of the caller's: the fluid's only
+    model_friction = ctrl == 3  # computed torque models the friction; G(q_m) has none
     fl, d = plant_workspace(hyd, np.empty(workspace_size(n)), n)
     cfl, cd = plant_workspace(chyd, np.empty(workspace_size(n)), n)
     fext = np.zeros((n, 6))
@@ -179,7 +184,9 @@ def run_chunk(
                         + kp[i] * (REF[cr, 0, i] - qm[i])
                         + kd[i] * (REF[cr, 1, i] - qdm[i])
                     )
-                inverse_state(cm, cfl, cd, qm, qdm, acc, CBASE[cbi], fext, False, True, tau_hold)
+                inverse_state(
+                    cm, cfl, cd, qm, qdm, acc, CBASE[cbi], fext, no_fext, model_friction, tau_hold
+                )
             else:
                 for i in range(n):
                     tau_hold[i] = kp[i] * (REF[cr, 0, i] - qm[i]) + kd[i] * (REF[cr, 1, i] - qdm[i])
@@ -192,7 +199,9 @@ def run_chunk(
                         cb[j] = CBASE[cbi, j]
                     for j in range(B_RV, cb.shape[0]):  # vehicle pose and time
                         cb[j] = CBASE[cbi, j]
-                    inverse_state(cm, cfl, cd, qm, zeros, zeros, cb, fext, False, False, tq)
+                    inverse_state(
+                        cm, cfl, cd, qm, zeros, zeros, cb, fext, no_fext, model_friction, tq
+                    )
                     for i in range(n):
                         tau_hold[i] += tq[i]
             for i in range(n):
@@ -260,7 +269,7 @@ def run_chunk(
                     tq[i] = 0.0
             for i in range(n):
                 tq[i] += tau_hold[i]
-            forward_state(m, fl, d, qs, qds, tq, BASE[bb], fext, False, friction, acc)
+            forward_state(m, fl, d, qs, qds, tq, BASE[bb], fext, no_fext, friction, acc)
             kk = k1s if stage == 0 else (k2s if stage == 1 else (k3s if stage == 2 else k4s))
             for i in range(n):
                 kk[i] = qds[i]
@@ -285,7 +294,7 @@ def run_chunk(
                 for i in range(n):
                     tq[i] += tau_hold[i]
                 forward_state(
-                    m, fl, d, xs[0:n], xs[n : 2 * n], tq, BASE[b2], fext, False, friction, acc
+                    m, fl, d, xs[0:n], xs[n : 2 * n], tq, BASE[b2], fext, no_fext, friction, acc
                 )
             for i in range(n):
                 if method == 0:
