@@ -66,8 +66,10 @@ def inverse_state(m, fl, d, q, qd, qdd, base, fext, use_fext, friction, tau):
     """τ (n,) for one state: the kinematics pass, the fluid stage, rnea_forces (module
     docstring). d keeps R, p, v, a, f of every link afterwards. Allocation-free."""
     ext = external_wrenches(fl, d, fext, use_fext)
-    kinematics_pass(m, d, q, qd, qdd, base, True)
-    wet = fluid_stage(fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, False, d.IC, d.X66)
+    kinematics_pass(m, d, q, qd, qdd, base, np.bool_(True))  # a bool, not a Literal[bool]
+    wet = fluid_stage(
+        fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, np.bool_(False), d.IC, d.X66
+    )
     rnea_forces(m, d, qd, qdd, ext, wet, friction, tau)
 
 
@@ -75,8 +77,10 @@ def inverse_state(m, fl, d, q, qd, qdd, base, fext, use_fext, friction, tau):
 def forward_state(m, fl, d, q, qd, tau, base, fext, use_fext, friction, qdd):
     """q̈ (n,) for one state: the kinematics pass, the fluid stage, aba_passes. Allocation-free."""
     ext = external_wrenches(fl, d, fext, use_fext)
-    kinematics_pass(m, d, q, qd, qd, base, False)
-    wet = fluid_stage(fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, False, d.IC, d.X66)
+    kinematics_pass(m, d, q, qd, qd, base, np.bool_(False))
+    wet = fluid_stage(
+        fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, np.bool_(False), d.IC, d.X66
+    )
     aba_passes(m, d, qd, tau, base, ext, wet, friction, qdd)
 
 
@@ -215,12 +219,12 @@ def fluid_terms_buffers(AB, FB, WS, Q, QD, QDD, BASE, FT, FP, V, A, DM):
     n = m.parent.shape[0]
     fl, d = plant_workspace(FB, WS, n)
     for k in range(Q.shape[0]):
-        kinematics_pass(m, d, Q[k], QD[k], QDD[k], BASE[k], True)
+        kinematics_pass(m, d, Q[k], QD[k], QDD[k], BASE[k], np.bool_(True))
         for i in range(n):
             for c in range(6):
                 d.fext[i, c] = 0.0
-        wet = fluid_stage(fl, m.parent, BASE[k], d.R, d.p, d.v, d.g, d.fext, d.Iadd, True,
-                          FT[k], FP[k])  # fmt: skip
+        wet = fluid_stage(fl, m.parent, BASE[k], d.R, d.p, d.v, d.g, d.fext, d.Iadd,
+                          np.bool_(True), FT[k], FP[k])  # fmt: skip
         for i in range(n):
             for c in range(6):
                 V[k, i, c] = d.v[i, c]
