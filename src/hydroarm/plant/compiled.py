@@ -50,14 +50,14 @@ def plant_workspace(FB, WS, n):
 
 
 @kernel
-def external_wrenches(fl, d, fext, use_fext):
-    """d.fext = the caller's wrenches ``fext`` (n, 6) if ``use_fext``, else zero when the fluid
-    will add its own; returns whether the algorithm must read d.fext."""
-    fluid = fl.ENV[E_ON] != 0.0
+def external_wrenches(link_fext, fext, use_fext, fluid):
+    """link_fext (n, 6) = the caller's wrenches ``fext`` if ``use_fext``, else zero when the
+    fluid will add its own; returns whether the algorithm must read it. Arrays and flags only:
+    a call passing the named tuples costs ≈ 0.1 µs each."""
     if use_fext or fluid:
-        for i in range(d.fext.shape[0]):
+        for i in range(link_fext.shape[0]):
             for k in range(6):
-                d.fext[i, k] = fext[i, k] if use_fext else 0.0
+                link_fext[i, k] = fext[i, k] if use_fext else 0.0
     return use_fext or fluid
 
 
@@ -65,9 +65,10 @@ def external_wrenches(fl, d, fext, use_fext):
 def inverse_state(m, fl, d, q, qd, qdd, base, fext, use_fext, friction, tau):
     """τ (n,) for one state: the kinematics pass, the fluid stage, rnea_forces (module
     docstring). d keeps R, p, v, a, f of every link afterwards. Allocation-free."""
-    ext = external_wrenches(fl, d, fext, use_fext)
+    fluid = fl.ENV[E_ON] != 0.0
+    ext = external_wrenches(d.fext, fext, use_fext, fluid)
     kinematics_pass(m, d, q, qd, qdd, base, np.bool_(True))  # a bool, not a Literal[bool]
-    wet = fluid_stage(
+    wet = fluid and fluid_stage(
         fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, np.bool_(False), d.IC, d.X66
     )
     rnea_forces(m, d, qd, qdd, ext, wet, friction, tau)
@@ -76,9 +77,10 @@ def inverse_state(m, fl, d, q, qd, qdd, base, fext, use_fext, friction, tau):
 @kernel
 def forward_state(m, fl, d, q, qd, tau, base, fext, use_fext, friction, qdd):
     """q̈ (n,) for one state: the kinematics pass, the fluid stage, aba_passes. Allocation-free."""
-    ext = external_wrenches(fl, d, fext, use_fext)
+    fluid = fl.ENV[E_ON] != 0.0
+    ext = external_wrenches(d.fext, fext, use_fext, fluid)
     kinematics_pass(m, d, q, qd, qd, base, np.bool_(False))
-    wet = fluid_stage(
+    wet = fluid and fluid_stage(
         fl, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, np.bool_(False), d.IC, d.X66
     )
     aba_passes(m, d, qd, tau, base, ext, wet, friction, qdd)

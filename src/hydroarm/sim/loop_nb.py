@@ -77,8 +77,8 @@ def stop_torque(q, qd, lo, hi, k, d, out):
     return inside
 
 
-@jit
-def run_chunk(
+@kernel
+def step_chunk(
     AB,
     FB,
     cAB,
@@ -105,7 +105,10 @@ def run_chunk(
     tau_max,
     saturate,
     enc_res,
-    lim,
+    lo,
+    hi,
+    ks,
+    ds,
     enforce,
     OUT_X,
     OUT_TAU,
@@ -115,18 +118,20 @@ def run_chunk(
     flags,
     k_stop,
     c0,
+    scratch,
     err_tol=-1.0,
 ):
     """Advance steps k0 … k1-1 (module docstring). BASE/CBASE (2 (k1-k0) + 1, BASE_LEN) per
     half step of the chunk (or 1 row: constant); REF (·, 4, n) q_r, q̇_r, q̈_r, τ_ff and NOISE
     (·, 2, n) per control instant from control index c0 on; OUT_X (·, 2n), OUT_TAU, OUT_STOP
-    (·, n) per output sample (global output index); lim = [lo (n) | hi (n) | k | d]; EVENTS
-    (m, 3) [step, kind, joint], recorded when a joint enters a stop or saturation or its step
-    error starts exceeding ``err_tol``; flags (3, n) int (in a stop, saturated, estimates left
+    (·, n) per output sample (global output index); lo, hi (n,) the joint limits, ks, ds the
+    stops' stiffness (N·m/rad) and damping (N·m·s/rad); EVENTS (m, 3) [step, kind, joint],
+    recorded when a joint enters a stop or saturation or its step error starts exceeding
+    ``err_tol``; flags (3, n) int (in a stop, saturated, estimates left
     until a step error is a new event) carried between chunks; tau_hold (n,) the held torque;
     integ (n,) the PID integral, ki and kb (n,) its gains (module docstring). Step k_stop
-    (the run's last instant) is controlled and sampled but not integrated. Returns (status,
-    next step, n_events)."""
+    (the run's last instant) is controlled and sampled but not integrated; ``scratch`` the
+    arrays run_chunk allocates. Returns (status, next step, n_events)."""
     m = arm_model(AB)
     cm = arm_model(cAB)
     n = m.parent.shape[0]
@@ -136,26 +141,9 @@ def run_chunk(
     friction = np.bool_(True)  # the plant's joint friction
     no_fext = np.bool_(False)  # no wrench of the caller's: the fluid's only
     model_friction = ctrl == 3  # computed torque models the friction; G(q_m) has none
-    fl, d = plant_workspace(FB, np.empty(workspace_size(n)), n)
-    cfl, cd = plant_workspace(cFB, np.empty(workspace_size(n)), n)
-    fext = np.zeros((n, 6))
-    qm = np.empty(n)
-    qdm = np.empty(n)
-    acc = np.empty(n)
-    zeros = np.zeros(n)
-    cb = np.empty(CBASE.shape[1])
-    tq = np.empty(n)
-    tu = np.empty(n)
-    ts = np.empty(n)
-    xs = np.empty(2 * n)
-    k1s = np.empty(2 * n)
-    k2s = np.empty(2 * n)
-    k3s = np.empty(2 * n)
-    k4s = np.empty(2 * n)
-    lo = lim[0:n]
-    hi = lim[n : 2 * n]
-    ks = lim[2 * n]
-    ds = lim[2 * n + 1]
+    WS, cWS, fext, qm, qdm, acc, zeros, cb, tq, tu, ts, xs, k1s, k2s, k3s, k4s = scratch
+    fl, d = plant_workspace(FB, WS, n)
+    cfl, cd = plant_workspace(cFB, cWS, n)
     const_base = BASE.shape[0] == 1
     const_cbase = CBASE.shape[0] == 1
     for k in range(k0, k1):
@@ -328,3 +316,63 @@ def run_chunk(
             if abs(x[n + i]) > QD_BLOWUP:
                 return 2, k + 1, n_events
     return 0, k1, n_events
+
+
+@jit
+def run_chunk(
+    AB,
+    FB,
+    cAB,
+    cFB,
+    x,
+    tau_hold,
+    k0,
+    k1,
+    dt,
+    method,
+    control_every,
+    output_every,
+    BASE,
+    CBASE,
+    REF,
+    NOISE,
+    ctrl,
+    kp,
+    kd,
+    ki,
+    integ,
+    anti_windup,
+    kb,
+    tau_max,
+    saturate,
+    enc_res,
+    lo,
+    hi,
+    ks,
+    ds,
+    enforce,
+    OUT_X,
+    OUT_TAU,
+    OUT_STOP,
+    EVENTS,
+    n_events,
+    flags,
+    k_stop,
+    c0,
+    err_tol=-1.0,
+):
+    """Advance steps k0 … k1-1 (``step_chunk``) on scratch allocated here: the steps run in a
+    ``kernel``, where the plant's named views cost no reference counts per call."""
+    n = x.shape[0] // 2
+    w = workspace_size(n)
+    scratch = (
+        np.empty(w), np.empty(w), np.zeros((n, 6)), np.empty(n), np.empty(n), np.empty(n),
+        np.zeros(n), np.empty(CBASE.shape[1]), np.empty(n), np.empty(n), np.empty(n),
+        np.empty(2 * n), np.empty(2 * n), np.empty(2 * n), np.empty(2 * n), np.empty(2 * n),
+    )  # fmt: skip
+    return step_chunk(
+        AB, FB, cAB, cFB, x, tau_hold, k0, k1, dt, method, control_every, output_every, BASE,
+        CBASE, REF, NOISE, ctrl, kp, kd, ki, integ, anti_windup, kb, tau_max, saturate, enc_res,
+        lo, hi, ks, ds, enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS, n_events, flags, k_stop, c0,
+        scratch, err_tol,
+    )  # fmt: skip

@@ -65,7 +65,10 @@ class _Prepared:
     tau_max: np.ndarray
     saturate: bool
     enc_res: np.ndarray
-    lim: np.ndarray
+    q_lower: np.ndarray
+    q_upper: np.ndarray
+    stop_stiffness: float
+    stop_damping: float
     enforce: bool
 
 
@@ -91,9 +94,6 @@ def prepare(sc) -> _Prepared:
     AB_c, FB_c = fluid_arrays(sc.controller.model, sc.controller.environment)
     counts = int(sc.controller.encoder_counts_per_rev or 0)
     enc = np.where(P.joint_type == PRISMATIC, 0.0, 2 * math.pi / counts if counts > 0 else 0.0)
-    lim = np.concatenate(
-        [P.q_lower, P.q_upper, [float(sc.limits.stiffness), float(sc.limits.damping)]]
-    )
     return _Prepared(
         AB=AB,
         FB=FB,
@@ -108,7 +108,10 @@ def prepare(sc) -> _Prepared:
         tau_max=np.asarray(P.tau_max, dtype=float),
         saturate=bool(sc.controller.saturate),
         enc_res=np.ascontiguousarray(enc, dtype=float),
-        lim=np.ascontiguousarray(lim, dtype=float),
+        q_lower=np.ascontiguousarray(P.q_lower, dtype=float),
+        q_upper=np.ascontiguousarray(P.q_upper, dtype=float),
+        stop_stiffness=float(sc.limits.stiffness),
+        stop_damping=float(sc.limits.damping),
         enforce=bool(sc.limits.enforce),
     )
 
@@ -235,7 +238,8 @@ def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
         status, k_next, n_events = run_chunk(
             p.AB, p.FB, p.AB_c, p.FB_c, x, tau_hold, k, k1, float(sc.dt), method, ce, oe,
             BASE, CBASE, REF, NOISE, p.ctrl, p.kp, p.kd, p.ki, integral, p.anti_windup, p.kb,
-            p.tau_max, p.saturate, p.enc_res, p.lim, p.enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS,
+            p.tau_max, p.saturate, p.enc_res, p.q_lower, p.q_upper, p.stop_stiffness,
+            p.stop_damping, p.enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS,
             n_events, flags, steps, c0, float(sc.step_tolerance),
         )  # fmt: skip
         if status != 0 or k_next >= steps:
@@ -312,7 +316,7 @@ def run_adaptive(sc, progress: Callable[[float], None] | None = None):
     n = sc.model.dof
     steps, ce, oe = int(sc.steps), int(sc.control_every), int(sc.output_every)
     dt = float(sc.dt)
-    lo, hi, ks, ds = p.lim[:n], p.lim[n : 2 * n], p.lim[2 * n], p.lim[2 * n + 1]
+    lo, hi, ks, ds = p.q_lower, p.q_upper, p.stop_stiffness, p.stop_damping
     rng = np.random.default_rng(sc.controller.seed)
     x = np.concatenate([sc.q0, sc.qd0]).astype(float)
     n_out = steps // oe + 1
