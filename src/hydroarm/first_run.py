@@ -43,7 +43,7 @@ PACKAGE = Path(__file__).resolve().parent
 #: the marker's file name (in the cache folder, marker_path)
 MARKER_NAME = "hydroarm-kernels.json"
 #: the line the simulate command prints (stderr) when it compiles the kernels
-COMPILE_LINE = "compiling the simulation kernels once (under a minute; later runs load them)"
+COMPILE_LINE = "compiling the simulation kernels once (a minute or two; later runs load them)"
 #: a module compiled with the decorators of hydroarm.jit (tests/test_jit.py's rule)
 _USES_JIT = re.compile(r"^\s*from hydroarm\.jit import", re.MULTILINE)
 
