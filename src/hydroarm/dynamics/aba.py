@@ -22,7 +22,7 @@ import numpy as np
 from hydroarm.base_row import B_A0, B_SPATIAL_LEN
 from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_links, arm_model
 from hydroarm.dynamics.kinematics_nb import kinematics_pass
-from hydroarm.dynamics.rnea import friction_torque, subtract_weight
+from hydroarm.dynamics.rnea import friction_torque, link_inertia, subtract_weight
 from hydroarm.jit import jit, kernel
 from hydroarm.spatial_nb import (
     crf_mul_add,
@@ -40,19 +40,10 @@ def aba_passes(m, d, qd, tau, base, use_fext, use_iadd, friction, qdd):
     n = m.parent.shape[0]
     Iv = d.x6
     for i in range(n):
-        I = m.I[i]  # noqa: E741
         IA = d.IA[i]
         pA = d.pA[i]
         v = d.v[i]
-        if use_iadd:
-            Iadd = d.Iadd[i]
-            for r in range(6):
-                for k in range(6):
-                    IA[r, k] = I[r, k] + Iadd[r, k]
-        else:
-            for r in range(6):
-                for k in range(6):
-                    IA[r, k] = I[r, k]
+        link_inertia(m.I[i], d.Iadd[i], use_iadd, IA)
         for r in range(6):
             s = 0.0
             for k in range(6):

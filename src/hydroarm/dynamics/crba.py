@@ -17,6 +17,7 @@ import numpy as np
 
 from hydroarm.dynamics.arrays import arm_data, arm_data_size, arm_links, arm_model
 from hydroarm.dynamics.kinematics_nb import joint_transform
+from hydroarm.dynamics.rnea import link_inertia
 from hydroarm.jit import jit, kernel
 from hydroarm.spatial_nb import force_to_parent_add, inertia_to_parent_add
 
@@ -28,17 +29,7 @@ def crba_core(m, d, q, use_iadd, M):
     n = m.parent.shape[0]
     for i in range(n):
         joint_transform(m, i, q[i], d.R[i], d.p[i])
-        I = m.I[i]  # noqa: E741
-        IC = d.IC[i]
-        if use_iadd:
-            Iadd = d.Iadd[i]
-            for r in range(6):
-                for k in range(6):
-                    IC[r, k] = I[r, k] + Iadd[r, k]
-        else:
-            for r in range(6):
-                for k in range(6):
-                    IC[r, k] = I[r, k]
+        link_inertia(m.I[i], d.Iadd[i], use_iadd, d.IC[i])
         for k in range(n):
             M[i, k] = 0.0
     for i in range(n - 1, -1, -1):

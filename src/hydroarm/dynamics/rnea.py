@@ -46,6 +46,15 @@ def subtract_weight(m, i, gi, f):
 
 
 @kernel
+def link_inertia(I, Iadd, use_iadd, out):
+    """out (6, 6) = I + Iadd, or I alone unless ``use_iadd``: a link's inertia with its
+    addition (CRBA's composite and ABA's articulated inertias start from it)."""
+    for r in range(6):
+        for k in range(6):
+            out[r, k] = I[r, k] + Iadd[r, k] if use_iadd else I[r, k]
+
+
+@kernel
 def inertia_products(I, Iadd, use_iadd, a, v, Ia, Iv):
     """Ia = (I [+ Iadd]) a and Iv = (I [+ Iadd]) v for 6×6 inertias and 6-vectors."""
     for r in range(6):
