@@ -11,12 +11,13 @@ hydroarm.jit, and hydroarm.jit itself, whose options the cache does not record e
 the marker is missing or its key differs, hydroarm's ``*.nbi``/``*.nbc`` files are deleted
 (:func:`clear_stale`) before anything loads; once the scenario is read, the command says in one
 line on stderr that it compiles the kernels once (:data:`COMPILE_LINE`), and
-:func:`compile_run` compiles the run's two independent parts side by side: the integration loop
-in this process and the post-processing (inverse and forward dynamics, the fluid's breakdown)
-in a forked process, each on a two-sample version of the run; both write Numba's cache, and the
-run then finds its kernels compiled. The marker lists the kinds of run compiled (run_kind): a
-new kind compiles the same way, without deleting anything. Later runs find the marker and load
-the cache.
+:func:`compile_run` compiles the run's kernels in two processes side by side, in two phases:
+the plant's leaves (the kinematics pass, RNEA and ABA here, the fluid stage in a forked
+process), then the integration loop here and the post-processing (inverse and forward
+dynamics, the fluid's breakdown) there, each on a two-sample version of the run; both write
+Numba's cache, and the run then finds its kernels compiled. The marker lists the kinds of
+run compiled (run_kind): a new kind compiles the same way, without deleting anything. Later
+runs find the marker and load the cache.
 
 This module imports neither Numba nor the kernels on the path of a run whose marker is
 current (:func:`compiled_runs`: the compiled modules read and hashed, a few ms).
@@ -31,6 +32,7 @@ import json
 import math
 import os
 import re
+import time
 import warnings
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -44,6 +46,8 @@ PACKAGE = Path(__file__).resolve().parent
 MARKER_NAME = "hydroarm-kernels.json"
 #: the line the simulate command prints (stderr) when it compiles the kernels
 COMPILE_LINE = "compiling the simulation kernels once (a minute or two; later runs load them)"
+#: the longest a forked compile process waits for a sibling (s)
+WAIT_LIMIT = 600.0
 #: a module compiled with the decorators of hydroarm.jit (tests/test_jit.py's rule)
 _USES_JIT = re.compile(r"^\s*from hydroarm\.jit import", re.MULTILINE)
 
@@ -212,23 +216,47 @@ def clear_stale(package: Path = PACKAGE) -> int:
     return len(files)
 
 
-def run_in_parallel(jobs: list[Callable[[], None]]) -> None:
-    """Run ``jobs[1:]`` each in a forked process and ``jobs[0]`` here, and wait for all: the
-    compilations of independent entry points side by side (Numba compiles one function at a
-    time per process). Where processes cannot be forked, or a forked one fails, nothing is
-    lost: the run compiles what is still missing itself."""
+def run_in_parallel(columns: list[list[Callable[[], None]]]) -> None:
+    """Run ``columns[0]`` here and each other column in a forked process, in phases: every
+    process runs its column's first job, waits until the others have finished theirs, then
+    runs its second, and so on (the compilations of independent entry points side by side:
+    Numba compiles one function at a time per process; a later phase finds what the earlier
+    ones compiled in Numba's cache). Where processes cannot be forked, or a forked one fails,
+    nothing is lost: the run compiles what is still missing itself, and no process waits for
+    one that has exited (a forked process for its siblings at most WAIT_LIMIT s)."""
     import multiprocessing
 
     if "fork" not in multiprocessing.get_all_start_methods():
-        for job in jobs:
-            _quiet(job)
+        for column in columns:
+            for job in column:
+                _quiet(job)
         return
     ctx = multiprocessing.get_context("fork")
+    phases = max(len(c) for c in columns)
+    done = [[ctx.Event() for _ in range(phases)] for _ in columns]
+    here = os.getpid()
+    forked: list = []
+
+    def alive(c: int) -> bool:  # column c's process, as far as this process can tell
+        if os.getpid() == here:
+            return c == 0 or forked[c - 1].is_alive()
+        return os.getppid() == here if c == 0 else time.monotonic() < deadline
+
+    def run(me: int) -> None:
+        for k, job in enumerate(columns[me]):
+            _quiet(job)
+            done[me][k].set()
+            for c in range(len(columns)):
+                while c != me and k + 1 < len(columns[me]) and not done[c][k].wait(0.2):
+                    if not alive(c):
+                        break
+
     with cache_writes_locked(marker_path().with_name("hydroarm-kernels.lock")):
-        forked = [ctx.Process(target=_quiet, args=(job,), daemon=True) for job in jobs[1:]]
+        deadline = time.monotonic() + WAIT_LIMIT
+        forked += [ctx.Process(target=run, args=(c,), daemon=True) for c in range(1, len(columns))]
         for p in forked:
             p.start()
-        _quiet(jobs[0])
+        run(0)
         for p in forked:
             p.join()
 
@@ -309,14 +337,29 @@ def _postprocess(sc) -> None:
     build_result(sc, t, X, zero, zero.copy(), np.zeros((0, 3)), {})
 
 
+def _leaves(sc, part: str) -> None:
+    """The plant's leaf kernels of ``sc``'s run (plant/compiled.py compile_leaves)."""
+    from hydroarm.plant.api import fluid_arrays
+    from hydroarm.plant.compiled import compile_leaves
+
+    compile_leaves(*fluid_arrays(sc.model, sc.environment), part)
+
+
 def compile_run(sc) -> None:
-    """Compile the kernels of the run ``sc`` into Numba's cache: its loop here and its
-    post-processing in a forked process at the same time (run_in_parallel); a prescribed run
-    (its own post-processing) in one piece here."""
-    jobs = [lambda: _loop(sc)]
-    if sc.mode != "prescribed":
-        jobs.append(lambda: _postprocess(sc))
-    run_in_parallel(jobs)
+    """Compile the kernels of the run ``sc`` into Numba's cache, in two processes
+    (run_in_parallel): first the plant's leaves, the kinematics pass, RNEA and ABA here and
+    the fluid stage in the forked process (about equal halves); then its loop here and its
+    post-processing there, each finding the other's leaves in the cache. A prescribed run (its
+    own post-processing) compiles in one piece here."""
+    if sc.mode == "prescribed":
+        run_in_parallel([[lambda: _loop(sc)]])
+        return
+    run_in_parallel(
+        [
+            [lambda: _leaves(sc, "algorithms"), lambda: _loop(sc)],
+            [lambda: _leaves(sc, "stage"), lambda: _postprocess(sc)],
+        ]
+    )
 
 
 __all__ = [

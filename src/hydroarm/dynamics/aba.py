@@ -51,7 +51,7 @@ def aba_passes(m, d, qd, tau, base, use_fext, use_iadd, friction, qdd):
             Iv[r] = s
             pA[r] = 0.0
         crf_mul_add(v, Iv, pA)
-        subtract_weight(m, i, d.g[i], pA)
+        subtract_weight(m.mass[i], m.com[i], d.g[i], pA)
         if use_fext:
             for k in range(6):
                 pA[k] -= d.fext[i, k]
@@ -74,7 +74,7 @@ def aba_passes(m, d, qd, tau, base, use_fext, use_iadd, friction, qdd):
             sp += S[k] * pA[k]
         ui = tau[i] - sp
         if friction:
-            ui -= friction_torque(m, i, qd[i])
+            ui -= friction_torque(m.viscous[i], m.coulomb[i], m.epsilon[i], qd[i])
         d.D[i] = di
         d.u[i] = ui
         lam = int(m.parent[i])

@@ -28,7 +28,7 @@ def crba_core(m, d, q, use_iadd, M):
     d.Iadd when ``use_iadd``. Allocation-free."""
     n = m.parent.shape[0]
     for i in range(n):
-        joint_transform(m, i, q[i], d.R[i], d.p[i])
+        joint_transform(m.jtype[i], m.RA[i], m.pA[i], m.RB[i], m.pB[i], q[i], d.R[i], d.p[i])
         link_inertia(m.I[i], d.Iadd[i], use_iadd, d.IC[i])
         for k in range(n):
             M[i, k] = 0.0

@@ -21,15 +21,14 @@ from hydroarm.spatial_nb import crm_mul, motion_to_child, rotate_to_child
 
 
 @kernel
-def joint_transform(m, i, q_i, R, p):
-    """(R, p) of ^{λ(i)}T_i(q_i) = (RA_i, pA_i) · J(q_i) · (RB_i, pB_i) for link i of the
-    ArmModel m: J a rotation by q_i about z (revolute) or a translation by q_i along z
-    (prismatic)."""
-    if m.jtype[i] != 0.0:
+def joint_transform(jtype, RA, pA, RB, pB, q_i, R, p):
+    """(R, p) of ^{λ(i)}T_i(q_i) = (RA, pA) · J(q_i) · (RB, pB), link i's fields of the
+    ArmModel (jtype a float code; RA, RB (3, 3), pA, pB (3,)): J a rotation by q_i about z
+    (revolute, jtype 0) or a translation by q_i along z (prismatic)."""
+    if jtype != 0.0:
         c, s, dz = 1.0, 0.0, q_i
     else:
         c, s, dz = np.cos(q_i), np.sin(q_i), 0.0
-    RA, RB, pA, pB = m.RA[i], m.RB[i], m.pA[i], m.pB[i]
     # M = RA · Rz(q), one row at a time; then R = M · RB, p = pA + M · (pB + dz e_z)
     for r in range(3):
         a0 = RA[r, 0]
@@ -50,7 +49,7 @@ def kinematics_pass(m, d, q, qd, qdd, base, accel):
     for i in range(n):
         R = d.R[i]
         p = d.p[i]
-        joint_transform(m, i, q[i], R, p)
+        joint_transform(m.jtype[i], m.RA[i], m.pA[i], m.RB[i], m.pB[i], q[i], R, p)
         lam = int(m.parent[i])
         v = d.v[i]
         if lam < 0:

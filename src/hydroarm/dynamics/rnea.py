@@ -26,16 +26,17 @@ from hydroarm.spatial_nb import crf_mul_add, force_to_parent_add
 
 
 @kernel
-def friction_torque(m, i, qd_i):
-    """Viscous + smooth Coulomb friction b q̇ + F_c tanh(q̇/ε) of joint i (N·m or N)."""
-    return m.viscous[i] * qd_i + m.coulomb[i] * np.tanh(qd_i / m.epsilon[i])
+def friction_torque(b, Fc, eps, qd_i):
+    """Viscous + smooth Coulomb friction b q̇ + F_c tanh(q̇/ε) of a joint (N·m or N) at q̇_i."""
+    return b * qd_i + Fc * np.tanh(qd_i / eps)
 
 
 @kernel
-def subtract_weight(m, i, gi, f):
-    """f -= f_g,i = [c_i × m_i g_i; m_i g_i]: link i's weight (gi gravity, link coords)."""
-    mi = m.mass[i]
-    cx, cy, cz = m.com[i, 0], m.com[i, 1], m.com[i, 2]
+def subtract_weight(mi, com, gi, f):
+    """f -= f_g = [c × m g; m g]: a link's weight, its mass mi (kg) at its CoM com (3,) under
+    gravity gi (3,), link coords. (Helpers take the arrays they read, not the ArmModel: a
+    tuple argument is flattened into its members' words at every call, compile time.)"""
+    cx, cy, cz = com[0], com[1], com[2]
     wx, wy, wz = mi * gi[0], mi * gi[1], mi * gi[2]
     f[0] -= cy * wz - cz * wy
     f[1] -= cz * wx - cx * wz
@@ -81,7 +82,7 @@ def rnea_forces(m, d, qd, qdd, use_fext, use_iadd, friction, tau):
         v = d.v[i]
         inertia_products(m.I[i], d.Iadd[i], use_iadd, d.a[i], v, f, Iv)
         crf_mul_add(v, Iv, f)
-        subtract_weight(m, i, d.g[i], f)
+        subtract_weight(m.mass[i], m.com[i], d.g[i], f)
         if use_fext:
             for k in range(6):
                 f[k] -= d.fext[i, k]
@@ -93,7 +94,7 @@ def rnea_forces(m, d, qd, qdd, use_fext, use_iadd, friction, tau):
             t += S[k] * f[k]
         t += m.armature[i] * qdd[i]
         if friction:
-            t += friction_torque(m, i, qd[i])
+            t += friction_torque(m.viscous[i], m.coulomb[i], m.epsilon[i], qd[i])
         tau[i] = t
         lam = int(m.parent[i])
         if lam >= 0:

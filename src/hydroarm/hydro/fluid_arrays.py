@@ -341,6 +341,23 @@ def fluid_model(FB):
     )
 
 
+@views
+def fluid_env(FB):
+    """FB's ENV (ENV_LEN,) (the E_* switches and constants), a view; inlined into its caller."""
+    return carve(FB, int(FB[H_ENV]), (ENV_LEN,))
+
+
+def field_switch(FB: np.ndarray) -> np.bool_ | None:
+    """The ``field`` argument of the fluid stage and of every plant kernel for the fluid FB:
+    ``np.True_`` when its fluid is on in field mode, else None. Numba compiles a kernel once
+    per argument type and drops the branch ``field is not None`` when it is None, so a run
+    without a surface, waves or a current profile never compiles the stage's field path
+    (about a quarter of the first run's compile time). A kernel passed None for a field-mode
+    FB writes NaN into the wrench (the public API's finiteness checks then refuse it)."""
+    env = FB[int(FB[H_ENV]) : int(FB[H_ENV]) + ENV_LEN]
+    return np.True_ if env[E_ON] != 0.0 and env[E_FIELD] != 0.0 else None
+
+
 def _no_fluid() -> np.ndarray:
     """FB of no fluid at all: no links, no segments, every switch off (the stage returns at
     once, whatever the arm)."""

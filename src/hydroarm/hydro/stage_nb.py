@@ -62,6 +62,7 @@ from hydroarm.hydro.fluid_arrays import (
     E_RHO,
     NPOWER,
     NTERMS,
+    fluid_model,
 )
 from hydroarm.hydro.surface import wet_interval
 from hydroarm.jit import kernel
@@ -272,11 +273,16 @@ def _wet_added_mass(fl, i, Rw, pw, t, dM):
 
 
 @kernel
-def fluid_inertia(fl, parent, base, R, p, Iadd):
+def fluid_inertia(FB, parent, base, R, p, Iadd, field):
     """Iadd[i] = every link's wetted added mass (field mode) and True; False, Iadd untouched,
-    when the added mass is constant (in the arm's inertias) or there is no fluid."""
+    when the added mass is constant (in the arm's inertias) or there is no fluid. FB the
+    fluid buffer, ``field`` its field_switch (None: not field mode, nothing compiled)."""
+    fl = fluid_model(FB)
     if fl.ENV[E_ON] == 0.0 or fl.ENV[E_FIELD] == 0.0:
         return False
+    if field is None:  # a caller that did not pass field_switch(FB): refuse loudly
+        Iadd[0, 0, 0] = math.nan
+        return True
     link_poses(parent, R, p, base, True, fl.Rw, fl.pw)
     for i in range(parent.shape[0]):
         _wet_added_mass(fl, i, fl.Rw[i], fl.pw[i], base[B_T], Iadd[i])
@@ -493,20 +499,25 @@ def _field_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP):
 
 
 @kernel
-def fluid_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP):
+def fluid_stage(FB, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP, field):
     """fext[i] (n, 6) += the fluid's f_h on every link i (module docstring); in field mode
-    Iadd[i] (n, 6, 6) = M_A,wet and True, else False (Iadd untouched). fl the FluidModel
-    (hydro/fluid_arrays.py), parent (n,) λ(i) (−1 the mounting frame), base the base row,
+    Iadd[i] (n, 6, 6) = M_A,wet and True, else False (Iadd untouched). FB the fluid buffer
+    (hydro/fluid_arrays.py; its FluidModel is built here), ``field`` its field_switch (None:
+    the field path is not compiled), parent (n,) λ(i) (−1 the mounting frame), base the base row,
     R, p, v, g (n, 3, 3), (n, 3), (n, 6), (n, 3) from the kinematics pass (^{λ(i)}T_i, twist
     and gravity in link coordinates). With ``terms``, FT (n, NTERMS, 6) and FP (n, NPOWER) get
     the split and the powers (else they are not touched and may be any size). Updates REMAX.
     Allocation-free; no fluid (ENV[E_ON] = 0): returns False at once."""
+    fl = fluid_model(FB)
     ENV = fl.ENV
     if ENV[E_ON] == 0.0:
         return False
     n = parent.shape[0]
     if ENV[E_FIELD] != 0.0:
-        _field_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP)
+        if field is not None:
+            _field_stage(fl, parent, base, R, p, v, g, fext, Iadd, terms, FT, FP)
+        else:  # a caller that did not pass field_switch(FB): refuse loudly
+            fext[0, 0] = math.nan
         return True
     U0, U1, U2 = base[B_U], base[B_U + 1], base[B_U + 2]
     D0, D1, D2 = base[B_UD], base[B_UD + 1], base[B_UD + 2]

@@ -124,8 +124,6 @@ def breakdown_and_power(
     dissipation in the relative flow and the flow's power on the arm (FluidPower)."""
     from hydroarm.base_motion import as_base_motion
     from hydroarm.base_row import B_G, B_RV, B_UD, B_V0, B_VEC_LEN
-    from hydroarm.dynamics.arrays import pack_arm
-    from hydroarm.dynamics.rnea import rnea_batch_rigid
     from hydroarm.hydro.fluid_arrays import NPOWER, NTERMS, constant_added_mass
     from hydroarm.hydro.stage_nb import (
         P_DISSIPATION,
@@ -145,33 +143,33 @@ def breakdown_and_power(
         inverse_dynamics,
         joint_friction,
     )
-    from hydroarm.plant.compiled import fluid_terms_batch
+    from hydroarm.plant.compiled import fluid_terms_batch, rnea_batch
 
     (Q, QD, QDD), single = as_states(model, [("q", q), ("qd", qd), ("qdd", qdd)])
     N, n = Q.shape
     env = as_environment(env)
     bm = as_base_motion(base)
     _, FB = fluid_arrays(model, env)
-    AB = pack_arm(model)
+    AB, vacuum = fluid_arrays(model, None)  # the rigid arm, no fluid
     B = base_array(bm, t, N, env)
     fext0 = np.zeros((N, n, 6))
     Z = np.zeros((N, n))
-    # rigid parts with the compiled RNEA (checked against Pinocchio in the tests)
+    # rigid parts with the plant's RNEA in vacuum (checked against Pinocchio in the tests)
     still = slice(B_G, B_UD + B_VEC_LEN)  # gravity, current and its rate: zero
     Bi = B.copy()
     Bi[:, B_V0 : B_V0 + 6] = 0.0
     Bi[:, still] = 0.0
     inertia = np.empty((N, n))
-    rnea_batch_rigid(AB, Q, Z, QDD, Bi, fext0, False, False, inertia)
+    rnea_batch(AB, vacuum, Q, Z, QDD, Bi, fext0, False, False, inertia)
     Bm = B.copy()
     Bm[:, still] = 0.0
     motion = np.empty((N, n))
-    rnea_batch_rigid(AB, Q, QD, QDD, Bm, fext0, False, False, motion)
+    rnea_batch(AB, vacuum, Q, QD, QDD, Bm, fext0, False, False, motion)
     Bg = np.zeros_like(B)
     Bg[:, B_G : B_G + B_VEC_LEN] = B[:, B_G : B_G + B_VEC_LEN]
     Bg[:, B_RV:] = B[:, B_RV:]  # the vehicle's pose and the time
     gravity = np.empty((N, n))
-    rnea_batch_rigid(AB, Q, Z, Z, Bg, fext0, False, False, gravity)
+    rnea_batch(AB, vacuum, Q, Z, Z, Bg, fext0, False, False, gravity)
     parts = {name: np.zeros((N, n)) for name in EFFECTS}
     parts["inertia"], parts["coriolis"], parts["gravity"] = inertia, motion - inertia, gravity
     if friction:

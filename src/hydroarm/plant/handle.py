@@ -29,8 +29,9 @@ import numpy as np
 
 from hydroarm.base_motion import as_base_motion
 from hydroarm.base_row import B_T, BASE_LEN
-from hydroarm.dynamics.arrays import arm_model
+from hydroarm.dynamics.arrays import arm_data, arm_links
 from hydroarm.dynamics.crba import crba_batch as crba_batch_rigid
+from hydroarm.hydro.fluid_arrays import fluid_model
 from hydroarm.hydro.packing import field_mode
 from hydroarm.jit import jit, kernel
 from hydroarm.model.model import Model
@@ -51,7 +52,6 @@ from hydroarm.plant.compiled import (
     crba_batch,
     forward_state,
     inverse_state,
-    plant_workspace,
     rnea_batch,
     workspace_size,
 )
@@ -106,39 +106,39 @@ def base_at(base, t, out):
 
 
 @kernel
-def one_state_buffers(MB, WS, FB, b, limits, q, qd, x, base, t, friction, out, inverse):
+def one_state_buffers(MB, WS, FB, b, limits, q, qd, x, base, t, friction, out, inverse, field):
     """inverse_one's and forward_one's compiled body on their buffers (WS the workspace, FB
-    the call's own fluid buffer (its scratch and REMAX written), b the base row's scratch): the
-    checks, then τ = RNEA (``inverse``) or q̈ = ABA of (q, q̇, x) into ``out``; returns the
-    status bits."""
+    the call's own fluid buffer (its scratch and REMAX written), b the base row's scratch,
+    ``field`` FB's field_switch): the checks, then τ = RNEA (``inverse``) or q̈ = ABA of
+    (q, q̇, x) into ``out``; returns the status bits."""
     AB, FB0, _ = unpack(MB)
     for k in range(FB0.shape[0]):
         FB[k] = FB0[k]
-    m = arm_model(AB)
-    n = m.parent.shape[0]
+    n = arm_links(AB)
     if not (same_length(n, q, qd, x, out) and math.isfinite(t)):
         return BAD_INPUT
     if not (all_finite(q) and all_finite(qd) and all_finite(x)):
         return BAD_INPUT
     base_at(base, t, b)
-    fl, d = plant_workspace(FB, WS, n)
-    # fext (d.f here) is never read: use_fext is False
+    fext = arm_data(WS, n).f  # never read: use_fext is False
     if inverse:
-        inverse_state(m, fl, d, q, qd, x, b, d.f, np.bool_(False), friction, out)
+        inverse_state(AB, FB, WS, q, qd, x, b, fext, np.bool_(False), friction, out, field)
     else:
-        forward_state(m, fl, d, q, qd, x, b, d.f, np.bool_(False), friction, out)
-    return prepared_status(out, fl.REMAX, limits)
+        forward_state(AB, FB, WS, q, qd, x, b, fext, np.bool_(False), friction, out, field)
+    return prepared_status(out, fluid_model(FB).REMAX, limits)
 
 
 @jit
 def inverse_one(MB, limits, q, qd, qdd, base, t, friction, tau):
     """τ (n,) for one state on the packed buffer MB (plant/packed.py; its friction flag is
     ignored for ``friction``), the base row ``base`` at time ``t``; returns the status bits
-    (BAD_INPUT: nothing computed)."""
+    (BAD_INPUT: nothing computed). The stage's field path is compiled (one kernel for every
+    handle: MB may pack any fluid)."""
     WS = np.empty(workspace_size(packed_links(MB)))
     FB = np.empty(packed_fluid_size(MB))
     b = np.empty(BASE_LEN)
-    return one_state_buffers(MB, WS, FB, b, limits, q, qd, qdd, base, t, friction, tau, True)
+    return one_state_buffers(MB, WS, FB, b, limits, q, qd, qdd, base, t, friction, tau, True,
+                             np.bool_(True))  # fmt: skip
 
 
 @jit
@@ -147,7 +147,8 @@ def forward_one(MB, limits, q, qd, tau, base, t, friction, qdd):
     WS = np.empty(workspace_size(packed_links(MB)))
     FB = np.empty(packed_fluid_size(MB))
     b = np.empty(BASE_LEN)
-    return one_state_buffers(MB, WS, FB, b, limits, q, qd, tau, base, t, friction, qdd, False)
+    return one_state_buffers(MB, WS, FB, b, limits, q, qd, tau, base, t, friction, qdd, False,
+                             np.bool_(True))  # fmt: skip
 
 
 class Dynamics:

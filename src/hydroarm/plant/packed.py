@@ -10,10 +10,10 @@ both into one float64 buffer MB, and ``aba_packed`` / ``rnea_packed`` take
 with WS a scratch buffer from ``packed_workspace(MB)`` and base a base row (hydroarm.base_row;
 ``plant.api.base_array``). MB holds the fluid stage's scratch and the largest Reynolds number
 met per segment (REMAX, FB's; the kernels write both): like WS, one MB per thread. ``unpack``
-gives the views once per call (the ArmModel through ``arm_model(AB)``, the FluidModel through
-``fluid_model(FB)``). No external wrenches; joint friction as packed. The same numbers as
-forward_dynamics / inverse_dynamics (tests/test_dynamics_packed.py). The Reynolds-range
-warnings are not issued here.
+gives AB and FB, views into MB; the plant's kernels carve their named views from them. No
+external wrenches; joint friction as packed. The same numbers as forward_dynamics /
+inverse_dynamics (tests/test_dynamics_packed.py). The Reynolds-range warnings are not issued
+here.
 
 MB layout: header (HEADER floats: version, n, AB length, FB length, friction flag) | AB
 (dynamics/arrays.py pack_arm) | FB (hydro/fluid_arrays.py pack_fluid).
@@ -23,11 +23,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydroarm.dynamics.arrays import arm_model
+from hydroarm.dynamics.arrays import arm_data, arm_links
 from hydroarm.errors import InputError
 from hydroarm.jit import jit, kernel, views
 from hydroarm.plant.api import fluid_arrays
-from hydroarm.plant.compiled import forward_state, inverse_state, plant_workspace, workspace_size
+from hydroarm.plant.compiled import forward_state, inverse_state, workspace_size
 from hydroarm.spatial_nb import carve
 
 #: MB's header: its length and the entries it names
@@ -89,15 +89,15 @@ def packed_workspace(MB: np.ndarray) -> np.ndarray:
 @kernel
 def packed_buffers(MB, WS, q, qd, x, base, out, inverse):
     """aba_packed's and rnea_packed's compiled body: q̈ = ABA (``inverse`` False) or τ = RNEA
-    of (q, q̇, x) into ``out``."""
+    of (q, q̇, x) into ``out`` (the stage's field path compiled: MB may pack any fluid)."""
     AB, FB, friction = unpack(MB)
-    m = arm_model(AB)
-    fl, d = plant_workspace(FB, WS, m.parent.shape[0])
-    # fext (d.f here) is never read: use_fext is False
+    fext = arm_data(WS, arm_links(AB)).f  # never read: use_fext is False
     if inverse:
-        inverse_state(m, fl, d, q, qd, x, base, d.f, np.bool_(False), friction, out)
+        inverse_state(AB, FB, WS, q, qd, x, base, fext, np.bool_(False), friction, out,
+                      np.bool_(True))  # fmt: skip
     else:
-        forward_state(m, fl, d, q, qd, x, base, d.f, np.bool_(False), friction, out)
+        forward_state(AB, FB, WS, q, qd, x, base, fext, np.bool_(False), friction, out,
+                      np.bool_(True))  # fmt: skip
 
 
 @jit

@@ -8,7 +8,8 @@ semi-implicit (symplectic) Euler, q̇ ← q̇ + dt q̈(q, q̇), q ← q + dt q̇
 
 The plant is the arm buffer ``AB`` (dynamics/arrays.py) in its fluid buffer ``FB``
 (hydro/fluid_arrays.py; the run's own: the stage writes its scratch and REMAX), stepped by
-plant/compiled.py's forward_state on one workspace.
+plant/compiled.py's forward_state on one workspace; ``field``, ``cfield`` the plant's and the
+controller's fluid's field_switch (None: the stage's field path is not compiled).
 
 Controllers (the controller's own model ``cAB``/``cFB`` and base array ``CBASE``):
 0 none (τ = 0), 1 PID τ = Kp e + Kd ė + Ki I + τ_ff, 2 the same + G(q_m) (gravity and
@@ -45,9 +46,8 @@ import math
 import numpy as np
 
 from hydroarm.base_row import B_G, B_RV, B_VEC_LEN
-from hydroarm.dynamics.arrays import arm_model
-from hydroarm.jit import jit, kernel
-from hydroarm.plant.compiled import forward_state, inverse_state, plant_workspace, workspace_size
+from hydroarm.jit import kernel
+from hydroarm.plant.compiled import forward_state, inverse_state, workspace_size
 
 QD_BLOWUP = 1.0e4  # rad/s: a state this fast has diverged
 EV_LIMIT, EV_SATURATION, EV_STEP_ERROR = 0, 1, 2
@@ -119,6 +119,8 @@ def step_chunk(
     k_stop,
     c0,
     scratch,
+    field,
+    cfield,
     err_tol=-1.0,
 ):
     """Advance steps k0 … k1-1 (module docstring). BASE/CBASE (2 (k1-k0) + 1, BASE_LEN) per
@@ -131,10 +133,8 @@ def step_chunk(
     until a step error is a new event) carried between chunks; tau_hold (n,) the held torque;
     integ (n,) the PID integral, ki and kb (n,) its gains (module docstring). Step k_stop
     (the run's last instant) is controlled and sampled but not integrated; ``scratch`` the
-    arrays run_chunk allocates. Returns (status, next step, n_events)."""
-    m = arm_model(AB)
-    cm = arm_model(cAB)
-    n = m.parent.shape[0]
+    arrays of ``chunk_scratch``. Returns (status, next step, n_events)."""
+    n = x.shape[0] // 2
     # the switches as bool values, not constants written in the calls: Numba compiles a
     # callee (and all of its callees) once per Literal[bool] combination it is passed, and
     # the post-processing passes them from Python (docs/architecture.md)
@@ -142,8 +142,6 @@ def step_chunk(
     no_fext = np.bool_(False)  # no wrench of the caller's: the fluid's only
     model_friction = ctrl == 3  # computed torque models the friction; G(q_m) has none
     WS, cWS, fext, qm, qdm, acc, zeros, cb, tq, tu, ts, xs, k1s, k2s, k3s, k4s = scratch
-    fl, d = plant_workspace(FB, WS, n)
-    cfl, cd = plant_workspace(cFB, cWS, n)
     const_base = BASE.shape[0] == 1
     const_cbase = CBASE.shape[0] == 1
     for k in range(k0, k1):
@@ -174,8 +172,9 @@ def step_chunk(
                         + kd[i] * (REF[cr, 1, i] - qdm[i])
                     )
                 inverse_state(
-                    cm, cfl, cd, qm, qdm, acc, CBASE[cbi], fext, no_fext, model_friction, tau_hold
-                )
+                    cAB, cFB, cWS, qm, qdm, acc, CBASE[cbi], fext, no_fext, model_friction,
+                    tau_hold, cfield,
+                )  # fmt: skip
             else:
                 for i in range(n):
                     tau_hold[i] = kp[i] * (REF[cr, 0, i] - qm[i]) + kd[i] * (REF[cr, 1, i] - qdm[i])
@@ -189,8 +188,9 @@ def step_chunk(
                     for j in range(B_RV, cb.shape[0]):  # vehicle pose and time
                         cb[j] = CBASE[cbi, j]
                     inverse_state(
-                        cm, cfl, cd, qm, zeros, zeros, cb, fext, no_fext, model_friction, tq
-                    )
+                        cAB, cFB, cWS, qm, zeros, zeros, cb, fext, no_fext, model_friction, tq,
+                        cfield,
+                    )  # fmt: skip
                     for i in range(n):
                         tau_hold[i] += tq[i]
             for i in range(n):
@@ -258,7 +258,7 @@ def step_chunk(
                     tq[i] = 0.0
             for i in range(n):
                 tq[i] += tau_hold[i]
-            forward_state(m, fl, d, qs, qds, tq, BASE[bb], fext, no_fext, friction, acc)
+            forward_state(AB, FB, WS, qs, qds, tq, BASE[bb], fext, no_fext, friction, acc, field)
             kk = k1s if stage == 0 else (k2s if stage == 1 else (k3s if stage == 2 else k4s))
             for i in range(n):
                 kk[i] = qds[i]
@@ -283,8 +283,9 @@ def step_chunk(
                 for i in range(n):
                     tq[i] += tau_hold[i]
                 forward_state(
-                    m, fl, d, xs[0:n], xs[n : 2 * n], tq, BASE[b2], fext, no_fext, friction, acc
-                )
+                    AB, FB, WS, xs[0:n], xs[n : 2 * n], tq, BASE[b2], fext, no_fext, friction,
+                    acc, field,
+                )  # fmt: skip
             for i in range(n):
                 if method == 0:
                     a1, a2, a3, a4 = k1s[n + i], k2s[n + i], k3s[n + i], k4s[n + i]
@@ -318,61 +319,12 @@ def step_chunk(
     return 0, k1, n_events
 
 
-@jit
-def run_chunk(
-    AB,
-    FB,
-    cAB,
-    cFB,
-    x,
-    tau_hold,
-    k0,
-    k1,
-    dt,
-    method,
-    control_every,
-    output_every,
-    BASE,
-    CBASE,
-    REF,
-    NOISE,
-    ctrl,
-    kp,
-    kd,
-    ki,
-    integ,
-    anti_windup,
-    kb,
-    tau_max,
-    saturate,
-    enc_res,
-    lo,
-    hi,
-    ks,
-    ds,
-    enforce,
-    OUT_X,
-    OUT_TAU,
-    OUT_STOP,
-    EVENTS,
-    n_events,
-    flags,
-    k_stop,
-    c0,
-    err_tol=-1.0,
-):
-    """Advance steps k0 … k1-1 (``step_chunk``) on scratch allocated here: the steps run in a
-    ``kernel``, where the plant's named views cost no reference counts per call."""
-    n = x.shape[0] // 2
+def chunk_scratch(n: int, base_len: int) -> tuple:
+    """The arrays step_chunk works in, for an n-joint arm and base rows of ``base_len``
+    entries (allocate once per run)."""
     w = workspace_size(n)
-    scratch = (
+    return (
         np.empty(w), np.empty(w), np.zeros((n, 6)), np.empty(n), np.empty(n), np.empty(n),
-        np.zeros(n), np.empty(CBASE.shape[1]), np.empty(n), np.empty(n), np.empty(n),
+        np.zeros(n), np.empty(base_len), np.empty(n), np.empty(n), np.empty(n),
         np.empty(2 * n), np.empty(2 * n), np.empty(2 * n), np.empty(2 * n), np.empty(2 * n),
-    )  # fmt: skip
-    return step_chunk(
-        AB, FB, cAB, cFB, x, tau_hold, k0, k1, dt, method, control_every, output_every, BASE,
-        CBASE, REF, NOISE, ctrl, kp, kd, ki, integ, anti_windup, kb, tau_max, saturate, enc_res,
-        lo, hi, ks, ds, enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS, n_events, flags, k_stop, c0,
-        scratch, err_tol,
     )  # fmt: skip

@@ -206,7 +206,8 @@ def warm_kernels() -> None:
 
 def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
     """Integrate with the compiled loop; returns (t, X, TAU, STOP, events, status, k_end)."""
-    from hydroarm.sim.loop_nb import run_chunk
+    from hydroarm.hydro.fluid_arrays import field_switch
+    from hydroarm.sim.loop_nb import chunk_scratch, step_chunk
 
     p = prepare(sc)
     n = sc.model.dof
@@ -227,6 +228,8 @@ def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
     n_events = 0
     status, k = 0, 0
     ctrl_env_same = sc.controller.environment is sc.environment
+    scratch = None
+    field, cfield = field_switch(p.FB), field_switch(p.FB_c)
     while k <= steps:
         k1 = min(k + chunk, steps + 1)
         last = min(k1, steps)
@@ -235,12 +238,14 @@ def run_fixed_step(sc, progress: Callable[[float], None] | None = None):
         c0, c1 = k // ce, (k1 - 1) // ce + 1
         REF = _reference(sc, c0, c1)
         NOISE = _noise(sc, rng, c1 - c0)
-        status, k_next, n_events = run_chunk(
+        if scratch is None:
+            scratch = chunk_scratch(n, CBASE.shape[1])
+        status, k_next, n_events = step_chunk(
             p.AB, p.FB, p.AB_c, p.FB_c, x, tau_hold, k, k1, float(sc.dt), method, ce, oe,
             BASE, CBASE, REF, NOISE, p.ctrl, p.kp, p.kd, p.ki, integral, p.anti_windup, p.kb,
             p.tau_max, p.saturate, p.enc_res, p.q_lower, p.q_upper, p.stop_stiffness,
             p.stop_damping, p.enforce, OUT_X, OUT_TAU, OUT_STOP, EVENTS,
-            n_events, flags, steps, c0, float(sc.step_tolerance),
+            n_events, flags, steps, c0, scratch, field, cfield, float(sc.step_tolerance),
         )  # fmt: skip
         if status != 0 or k_next >= steps:
             k = k_next
