@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
 import sys
 from pathlib import Path
 from types import SimpleNamespace
@@ -186,19 +187,19 @@ def test_simulate_with_a_current_marker_says_nothing(tmp_path, marker):
 
 def test_simulate_compiles_a_new_kind_of_run_through_the_mechanism(tmp_path, marker, monkeypatch):
     """The key is today's but the marker lists no fixed-step run: the command says so in one
-    line on stderr (not on --json's stdout), compiles the run's loop here and its
-    post-processing in a forked process (loaded from the warm cache), runs, and adds the
-    kind to the marker."""
+    line on stderr (not on --json's stdout), compiles in two processes (the arm's leaves then
+    the loop here, the fluid stage then the post-processing forked; loaded from the warm
+    cache), runs, and adds the kind to the marker."""
     first_run.write_marker([])
     calls = []
     real = first_run.run_in_parallel
-    monkeypatch.setattr(first_run, "run_in_parallel", lambda jobs: calls.append(jobs) or real(jobs))
+    monkeypatch.setattr(first_run, "run_in_parallel", lambda cols: calls.append(cols) or real(cols))
     args = ["simulate", "--out", str(tmp_path / "out"), "--set", "duration=0.3", "--no-plots"]
     r = CliRunner().invoke(cli, [*args, "--json"], catch_exceptions=False)
     assert r.exit_code == 0, r.output
     assert r.stderr.splitlines().count(f"hydroarm: {COMPILE_LINE}") == 1
     assert json.loads(r.stdout)["summary"]["samples"] == 31  # stdout is the JSON only
-    assert len(calls) == 1 and len(calls[0]) == 2  # the loop here, the post-processing forked
+    assert len(calls) == 1 and [len(c) for c in calls[0]] == [2, 2]  # two processes, 2 phases
     assert json.loads(marker.read_text(encoding="utf-8"))["runs"] == ["fixed"]
     r = _simulate(tmp_path)  # and the next run is silent
     assert r.exit_code == 0 and COMPILE_LINE not in r.stderr
@@ -264,7 +265,7 @@ def test_parallel_compiles_of_one_function_keep_its_cache_index_whole(cache, tmp
     import numpy as np
 
     module = _tiny_module(tmp_path, "tiny_parallel_nb", monkeypatch)
-    first_run.run_in_parallel([lambda: module.twice(1.5), lambda: module.twice(np.int64(3))])
+    first_run.run_in_parallel([[lambda: module.twice(1.5)], [lambda: module.twice(np.int64(3))]])
     assert first_run.marker_path().with_name("hydroarm-kernels.lock").is_file()
     (index,) = first_run.cache_folders([Path(module.__file__)])
     (nbi,) = index.glob("tiny_parallel_nb.twice-*.nbi")
@@ -277,3 +278,92 @@ def test_parallel_compiles_of_one_function_keep_its_cache_index_whole(cache, tmp
     assert sorted(str(s) for s in fresh.twice.stats.cache_hits) == sorted(
         str(s) for s in fresh.twice.signatures
     )
+
+
+def test_run_in_parallel_runs_phases_in_order_across_processes(tmp_path):
+    """A column's second job starts only after every column's first job has ended: the forked
+    process's second job sees what this process's first job wrote, and this process's second
+    job what the forked one's first wrote."""
+    import time
+
+    a, b = tmp_path / "a", tmp_path / "b"
+
+    def slow_write(path):
+        time.sleep(0.5)
+        path.write_text("done", encoding="utf-8")
+
+    def check(path, out):
+        out.write_text(path.read_text(encoding="utf-8") if path.exists() else "missing")
+
+    seen_here, seen_there = tmp_path / "here", tmp_path / "there"
+    first_run.run_in_parallel(
+        [
+            [lambda: slow_write(a), lambda: check(b, seen_here)],
+            [lambda: slow_write(b), lambda: check(a, seen_there)],
+        ]
+    )
+    assert seen_here.read_text() == "done" and seen_there.read_text() == "done"
+
+
+def test_run_in_parallel_does_not_wait_for_a_process_that_died(tmp_path):
+    """A forked process that exits in its first job (a crash) does not hold this process at
+    the phase's end: its second job runs at once."""
+    import time
+
+    out = tmp_path / "second"
+    t0 = time.monotonic()
+    first_run.run_in_parallel(
+        [[lambda: None, lambda: out.write_text("ran")], [lambda: os._exit(3), lambda: None]]
+    )
+    assert out.read_text() == "ran" and time.monotonic() - t0 < 30.0
+
+
+LEAVES_PROBE = """
+import json
+import os
+import hydroarm
+from hydroarm.dynamics.aba import aba_passes
+from hydroarm.dynamics.kinematics_nb import kinematics_pass
+from hydroarm.dynamics.rnea import rnea_forces
+from hydroarm.first_run import _algorithms, _loop, _postprocess, _stage
+from hydroarm.hydro.stage_nb import fluid_stage
+
+out = {}
+for name in ("seed", "seed_waves"):
+    sets = [] if name == "seed" else [
+        "environment.surface_z=3.0", "environment.depth=20.0",
+        "environment.waves=[{height=0.6,period=4.0,direction_deg=30.0}]",
+    ]
+    sc = hydroarm.load_scenario("seed", overrides=["duration=0.05", *sets])
+    _algorithms(sc)
+    _stage(sc)
+    before = {k.py_func.__name__: len(k.signatures) for k in (
+        fluid_stage, kinematics_pass, rnea_forces, aba_passes)}
+    _loop(sc)
+    _postprocess(sc)
+    after = {k.py_func.__name__: len(k.signatures) for k in (
+        fluid_stage, kinematics_pass, rnea_forces, aba_passes)}
+    out[name] = [before, after]
+print(json.dumps(out))
+"""
+
+
+def test_compile_leaves_compiles_the_signatures_the_run_uses():
+    """The first phase's leaves (plant/compiled.py compile_stage_leaf, compile_algorithm_leaves)
+    are the very overloads the
+    loop and the post-processing call: a run after them adds no signature (else the split
+    would compile them twice), in uniform flow and in field mode (a fresh process, where no
+    other test has called the kernels)."""
+    import subprocess
+
+    out = subprocess.run(
+        [sys.executable, "-c", LEAVES_PROBE], capture_output=True, text=True, check=True,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )  # fmt: skip
+    report = json.loads(out.stdout.strip().splitlines()[-1])
+    uniform_before, uniform_after = report["seed"]
+    assert uniform_before == uniform_after == dict.fromkeys(uniform_before, 1), report
+    waves_before, waves_after = report["seed_waves"]
+    # field mode: the stage's second signature (field = np.True_), the algorithms' same one
+    assert waves_before == waves_after, report
+    assert waves_after["fluid_stage"] == 2 and waves_after["aba_passes"] == 1, report

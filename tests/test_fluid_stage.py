@@ -25,6 +25,7 @@ from hydroarm.hydro.fluid_arrays import (
     NPOWER,
     NTERMS,
     constant_added_mass,
+    field_switch,
     fluid_model,
     pack_fluid,
 )
@@ -93,11 +94,12 @@ def run_stage(model, env, q, qd, base=None, t=0.4, terms=True):
     n = model.dof
     B = base_array(as_base_motion(base), t, 1, env)[0]
     T, R, p, v, g = kinematics(model, np.asarray(q, float), np.asarray(qd, float), B)
-    fl = fluid_model(pack_fluid(model, env))
+    FB = pack_fluid(model, env)
+    fl = fluid_model(FB)  # views into FB: REMAX read after the stage wrote it
     fext, Iadd = np.zeros((n, 6)), np.full((n, 6, 6), np.nan)
     FT, FP = np.zeros((n, NTERMS, 6)), np.zeros((n, NPOWER))
     parent = np.arange(n, dtype=float) - 1.0
-    varying = fluid_stage(fl, parent, B, R, p, v, g, fext, Iadd, terms, FT, FP)
+    varying = fluid_stage(FB, parent, B, R, p, v, g, fext, Iadd, terms, FT, FP, field_switch(FB))
     Tw = np.empty_like(T)
     Pv = np.eye(4)
     Pv[:3, :3], Pv[:3, 3] = B[B_RV : B_RV + 9].reshape(3, 3), B[B_PV : B_PV + 3]
@@ -160,12 +162,13 @@ def test_fluid_inertia_is_the_stages_wetted_added_mass():
     env = ENVS["surface cutting links"]
     for q, qd in _states(3, 4, seed=2):
         s = run_stage(SEED, env, q, qd)
-        fl = fluid_model(pack_fluid(SEED, env))
+        FB = pack_fluid(SEED, env)
         Iadd = np.zeros((3, 6, 6))
-        assert fluid_inertia(fl, s["parent"], s["B"], s["R"], s["p"], Iadd)
+        assert fluid_inertia(FB, s["parent"], s["B"], s["R"], s["p"], Iadd, field_switch(FB))
         np.testing.assert_array_equal(Iadd, s["Iadd"])
-    fl = fluid_model(pack_fluid(SEED, SEA))
-    assert not fluid_inertia(fl, s["parent"], s["B"], s["R"], s["p"], Iadd)
+    FB = pack_fluid(SEED, SEA)
+    assert field_switch(FB) is None
+    assert not fluid_inertia(FB, s["parent"], s["B"], s["R"], s["p"], Iadd, None)
 
 
 def test_constant_added_mass_is_folded_only_outside_field_mode():
@@ -183,7 +186,8 @@ def test_vacuum_and_no_fluid_do_nothing():
         fext, Iadd = np.ones((3, 6)), np.ones((3, 6, 6))
         FT, FP = np.ones((3, NTERMS, 6)), np.ones((3, NPOWER))
         args = (s["parent"], s["B"], s["R"], s["p"], s["v"], s["g"], fext, Iadd, True, FT, FP)
-        assert not fluid_stage(fluid_model(FB), *args)
+        assert field_switch(FB) is None
+        assert not fluid_stage(FB, *args, None)
         assert (fext == 1).all() and (Iadd == 1).all() and (FT == 1).all() and (FP == 1).all()
 
 
@@ -397,3 +401,22 @@ def test_breakdown_fluid_parts_and_powers_equal_the_reference(model_name, env_na
     got = np.column_stack([power.dissipation, power.flow, power.munk])
     pscale = max(np.abs(powers).max(), 1e-3)
     np.testing.assert_allclose(got, powers, rtol=0, atol=1e-11 * pscale)
+
+
+def test_field_switch_compiles_the_field_path_only_for_field_mode():
+    """field_switch(FB) is np.True_ exactly for a fluid in field mode, and a stage compiled
+    without the field path (field None) refuses a field-mode FB with NaN instead of computing
+    the uniform-flow answer (the public API's finiteness checks then raise)."""
+    assert field_switch(pack_fluid(SEED, ENVS["waves"])) is np.True_
+    assert field_switch(pack_fluid(SEED, ENVS["surface cutting links"])) is np.True_
+    for env in (None, SEA, ENVS["current"], SEA.with_(density=0.0)):
+        assert field_switch(pack_fluid(SEED, env)) is None
+    s = run_stage(SEED, ENVS["waves"], [0.3, -0.7, 0.2], [0.5, 0.4, -0.3])
+    FB = pack_fluid(SEED, ENVS["waves"])
+    fext, Iadd = np.zeros((3, 6)), np.zeros((3, 6, 6))
+    FT, FP = np.zeros((3, NTERMS, 6)), np.zeros((3, NPOWER))
+    args = (s["parent"], s["B"], s["R"], s["p"], s["v"], s["g"], fext, Iadd, False, FT, FP)
+    assert fluid_stage(FB, *args, None)
+    assert np.isnan(fext[0, 0])
+    assert fluid_inertia(FB, s["parent"], s["B"], s["R"], s["p"], Iadd, None)
+    assert np.isnan(Iadd[0, 0, 0])

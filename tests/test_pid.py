@@ -218,13 +218,16 @@ def test_bad_controller_keys(overrides, key, text):
 
 
 def test_pd_and_pid_runs_share_one_loop_signature():
-    """The new arguments have the same types for every controller: one compiled loop."""
-    from hydroarm.sim.loop_nb import run_chunk
+    """The new arguments have the same types for every controller: one compiled loop (the
+    signatures this worker's other tests compiled before, e.g. a field-mode run's, aside)."""
+    from hydroarm.sim.loop_nb import step_chunk
 
+    before = set(step_chunk.signatures)
     run(HOLD, ["duration=0.01"])
+    used = set(step_chunk.signatures)
     run(HOLD, PID, ["duration=0.01", "controller.anti_windup=none"])
     run(HOLD, ["duration=0.01", "controller.type=none"])
-    assert len(run_chunk.signatures) == 1
+    assert set(step_chunk.signatures) == used and len(used - before) <= 1
 
 
 def test_cli_simulate_takes_the_pid_keys_by_set(tmp_path):

@@ -14,23 +14,23 @@ import json
 import os
 from hydroarm.dynamics.crba import crba_batch as crba_batch_rigid
 from hydroarm.plant.compiled import (
-    aba_batch, crba_batch, rnea_batch, rnea_details_batch, wet_added_mass_batch,
+    aba_buffers, crba_wet_buffers, details_buffers, rnea_buffers, wet_added_mass_buffers,
 )
 from hydroarm.plant.packed import aba_packed, rnea_packed
 from hydroarm.sensors import gripper
-from hydroarm.sim.loop_nb import run_chunk
+from hydroarm.sim.loop_nb import step_chunk
 from hydroarm.warmup import compile_kernels
 
 kernels = {
-    "rnea_batch": rnea_batch,
-    "rnea_details_batch": rnea_details_batch,
-    "crba_batch": crba_batch,
+    "rnea_buffers": rnea_buffers,
+    "details_buffers": details_buffers,
+    "crba_wet_buffers": crba_wet_buffers,
     "crba_batch_rigid": crba_batch_rigid,
-    "aba_batch": aba_batch,
+    "aba_buffers": aba_buffers,
     "aba_packed": aba_packed,
     "rnea_packed": rnea_packed,
-    "wet_added_mass_batch": wet_added_mass_batch,
-    "run_chunk": run_chunk,
+    "wet_added_mass_buffers": wet_added_mass_buffers,
+    "step_chunk": step_chunk,
 }
 before = {name: len(k.signatures) for name, k in kernels.items()}
 stages = []

@@ -2,7 +2,9 @@
 
 ``python rows.py BENCHMARKS_DIR`` with that tree's ``src`` on PYTHONPATH (ab_core.py runs it).
 The tree's API is detected: before issue 17 (commit 28d755b: the row kernels ``rnea_rigid(rows,
-…)``, ``rnea(rows, …, hyd, tau)``) or today's (the arm buffer AB, the fluid buffer FB)."""
+…)``, ``rnea(rows, …, hyd, tau)``) or after it (the arm buffer AB, the fluid buffer FB; the
+batch row is the batch kernel, ``rnea_batch`` itself where it is compiled (610b049), else
+``rnea_buffers`` on a workspace with the fluid's field switch)."""
 
 from __future__ import annotations
 
@@ -25,20 +27,30 @@ N = 1000
 
 def api():
     """(arm buffer of a model, (arm, fluid) buffers of a model in env, base row, rigid rnea,
-    crba, rigid aba, rnea, aba, rnea_batch, the argument order) of the tree."""
+    crba, rigid aba, rnea, aba, the batch kernel, the argument order, the batch's argument
+    order) of the tree."""
     try:
         from hydroarm.dynamics.aba import aba_rigid
         from hydroarm.dynamics.arrays import pack_arm
         from hydroarm.dynamics.crba import crba
         from hydroarm.dynamics.rnea import rnea_rigid
+        from hydroarm.plant import compiled
         from hydroarm.plant.api import base_array, fluid_arrays
-        from hydroarm.plant.compiled import aba, rnea, rnea_batch
+        from hydroarm.plant.compiled import aba, rnea
 
         def fluid_args(a, b, *rest):  # today: (AB, FB, q, …)
             return (a, b, *rest)
 
+        if hasattr(compiled.rnea_batch, "overloads"):  # a compiled batch entry (610b049)
+            return pack_arm, fluid_arrays, base_array, rnea_rigid, crba, aba_rigid, aba, rnea, \
+                compiled.rnea_batch, fluid_args, fluid_args  # fmt: skip
+        from hydroarm.hydro.fluid_arrays import field_switch
+
+        def batch_args(a, b, *rest):  # (AB, FB, WS, Q, …, TAU, field)
+            return (a, b, compiled.new_workspace(a), *rest, field_switch(b))
+
         return pack_arm, fluid_arrays, base_array, rnea_rigid, crba, aba_rigid, aba, rnea, \
-            rnea_batch, fluid_args  # fmt: skip
+            compiled.rnea_buffers, fluid_args, batch_args  # fmt: skip
     except ImportError:
         from hydroarm.dynamics.api import base_array
         from hydroarm.dynamics.packing import kernel_rows
@@ -55,11 +67,11 @@ def api():
             return (rows, *rest[:-1], hyd, rest[-1])
 
         return kernel_rows, fluid_arrays, base_array, rnea_rigid, crba, aba_rigid, aba, rnea, \
-            rnea_batch, fluid_args  # fmt: skip
+            rnea_batch, fluid_args, fluid_args  # fmt: skip
 
 
 def main() -> None:
-    pack, fluid_arrays, base_array, rnea_rigid, crba, aba_rigid, aba, rnea, rnea_batch, fa = api()
+    pack, fluid_arrays, base_array, rnea_rigid, crba, aba_rigid, aba, rnea, batch, fa, ba = api()
     out = {}
     arms = [hydroarm.load_model("seed")]
     arms += [random_model(n, seed=n, convention="dh", prismatic=0.0) for n in (6, 12, 30)]
@@ -88,8 +100,8 @@ def main() -> None:
             AW, hw = fluid_arrays(arm, env)
             bw = base_array(fixed, 0.0, 1, env)[0]
             BW = np.tile(bw, (N, 1))
-            bb = fa(AW, hw, Q, QD, QDD, BW, FEXT, False, env is not None, TAU)
-            e7 = resolved(rnea_batch, *bb)
+            bb = ba(AW, hw, Q, QD, QDD, BW, FEXT, False, env is not None, TAU)
+            e7 = resolved(batch, *bb)
             out[f"{key} rnea batch {name}"] = per_call(lambda e7=e7, bb=bb: e7(*bb), repeat=3) / N
             if env is None:
                 continue

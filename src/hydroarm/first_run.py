@@ -45,7 +45,7 @@ PACKAGE = Path(__file__).resolve().parent
 #: the marker's file name (in the cache folder, marker_path)
 MARKER_NAME = "hydroarm-kernels.json"
 #: the line the simulate command prints (stderr) when it compiles the kernels
-COMPILE_LINE = "compiling the simulation kernels once (a minute or two; later runs load them)"
+COMPILE_LINE = "compiling the simulation kernels once (about half a minute; later runs load them)"
 #: the longest a forked compile process waits for a sibling (s)
 WAIT_LIMIT = 600.0
 #: a module compiled with the decorators of hydroarm.jit (tests/test_jit.py's rule)
@@ -337,12 +337,20 @@ def _postprocess(sc) -> None:
     build_result(sc, t, X, zero, zero.copy(), np.zeros((0, 3)), {})
 
 
-def _leaves(sc, part: str) -> None:
-    """The plant's leaf kernels of ``sc``'s run (plant/compiled.py compile_leaves)."""
+def _stage(sc) -> None:
+    """The fluid stage of ``sc``'s run (plant/compiled.py compile_stage_leaf)."""
     from hydroarm.plant.api import fluid_arrays
-    from hydroarm.plant.compiled import compile_leaves
+    from hydroarm.plant.compiled import compile_stage_leaf
 
-    compile_leaves(*fluid_arrays(sc.model, sc.environment), part)
+    compile_stage_leaf(*fluid_arrays(sc.model, sc.environment))
+
+
+def _algorithms(sc) -> None:
+    """The kinematics pass, RNEA and ABA of ``sc``'s run (compile_algorithm_leaves)."""
+    from hydroarm.plant.api import fluid_arrays
+    from hydroarm.plant.compiled import compile_algorithm_leaves
+
+    compile_algorithm_leaves(fluid_arrays(sc.model, sc.environment)[0])
 
 
 def compile_run(sc) -> None:
@@ -356,8 +364,8 @@ def compile_run(sc) -> None:
         return
     run_in_parallel(
         [
-            [lambda: _leaves(sc, "algorithms"), lambda: _loop(sc)],
-            [lambda: _leaves(sc, "stage"), lambda: _postprocess(sc)],
+            [lambda: _algorithms(sc), lambda: _loop(sc)],
+            [lambda: _stage(sc), lambda: _postprocess(sc)],
         ]
     )
 

@@ -251,26 +251,31 @@ def aba(AB, FB, q, qd, tau, base, fext, use_fext, friction, qdd):
     forward_state(AB, FB, WS, q, qd, tau, base, fext, use_fext, friction, qdd, np.bool_(True))
 
 
-def compile_leaves(AB: np.ndarray, FB: np.ndarray, part: str) -> None:
-    """Compile (or load) the plant's leaf kernels for the buffers AB, FB, with the argument
-    types inverse_state and forward_state pass them, so that their callers find them compiled
-    (hydroarm.first_run splits a first run's compile between two processes so): ``part``
-    "stage" the fluid stage (field_switch(FB)'s), "algorithms" the kinematics pass, RNEA and
-    ABA. Computes nothing of use (a zero state, in vacuum order: no wrench is read).
-    tests/test_first_run.py checks that a run afterwards compiles no second signature."""
+def _leaf_arguments(AB: np.ndarray):
+    """(m, d, base, z, out): the ArmModel of AB, an ArmData on a zero workspace, a zero base
+    row, zero (n,) arrays, as the per-state kernels pass them to the leaves."""
     from hydroarm.base_row import BASE_LEN
 
     n = arm_links(AB)
     m, d = arm_model(AB), arm_data(np.zeros(workspace_size(n)), n)
-    base = np.zeros((1, BASE_LEN))[0]  # a row, as the kernels' base rows are
-    z, out = np.zeros(n), np.zeros(n)
-    no = np.bool_(False)
-    if part == "stage":
-        fluid_stage(FB, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, no, d.IC, d.X66,
-                    field_switch(FB))  # fmt: skip
-    elif part == "algorithms":
-        kinematics_pass(m, d, z, z, z, base, np.bool_(True))
-        rnea_forces(m, d, z, z, False, False, False, out)
-        aba_passes(m, d, z, out, base, False, False, False, out)
-    else:
-        raise ValueError(f"compile_leaves: no part {part!r} (stage, algorithms)")
+    return m, d, np.zeros((1, BASE_LEN))[0], np.zeros(n), np.zeros(n)
+
+
+def compile_stage_leaf(AB: np.ndarray, FB: np.ndarray) -> None:
+    """Compile (or load) the fluid stage for the buffers AB, FB with the argument types
+    inverse_state and forward_state pass it (field_switch(FB)'s), so that they find it
+    compiled: hydroarm.first_run compiles the plant's leaves in two processes so (this one
+    and compile_algorithm_leaves, about equal halves). Computes nothing of use (a zero state).
+    tests/test_first_run.py checks that a run afterwards compiles no second signature."""
+    m, d, base, _, _ = _leaf_arguments(AB)
+    fluid_stage(FB, m.parent, base, d.R, d.p, d.v, d.g, d.fext, d.Iadd, np.bool_(False), d.IC,
+                d.X66, field_switch(FB))  # fmt: skip
+
+
+def compile_algorithm_leaves(AB: np.ndarray) -> None:
+    """Compile (or load) the kinematics pass, RNEA and ABA for the arm buffer AB with the
+    argument types the per-state kernels pass them (compile_stage_leaf's other half)."""
+    m, d, base, z, out = _leaf_arguments(AB)
+    kinematics_pass(m, d, z, z, z, base, np.bool_(True))
+    rnea_forces(m, d, z, z, False, False, False, out)
+    aba_passes(m, d, z, out, base, False, False, False, out)
