@@ -199,7 +199,7 @@ def test_simulate_compiles_a_new_kind_of_run_through_the_mechanism(tmp_path, mar
     assert r.exit_code == 0, r.output
     assert r.stderr.splitlines().count(f"hydroarm: {COMPILE_LINE}") == 1
     assert json.loads(r.stdout)["summary"]["samples"] == 31  # stdout is the JSON only
-    assert len(calls) == 1 and [len(c) for c in calls[0]] == [2, 2]  # two processes, 2 phases
+    assert len(calls) == 1 and [len(c) for c in calls[0]] == [3, 3]  # two processes, 3 phases
     assert json.loads(marker.read_text(encoding="utf-8"))["runs"] == ["fixed"]
     r = _simulate(tmp_path)  # and the next run is silent
     assert r.exit_code == 0 and COMPILE_LINE not in r.stderr
@@ -325,7 +325,8 @@ import hydroarm
 from hydroarm.dynamics.aba import aba_passes
 from hydroarm.dynamics.kinematics_nb import kinematics_pass
 from hydroarm.dynamics.rnea import rnea_forces
-from hydroarm.first_run import _algorithms, _loop, _postprocess, _stage
+from hydroarm.first_run import _algorithms, _loop, _mass_matrices, _postprocess, _stage, _states
+from hydroarm.plant.compiled import forward_state, inverse_state
 from hydroarm.hydro.stage_nb import fluid_stage
 
 out = {}
@@ -337,23 +338,24 @@ for name in ("seed", "seed_waves"):
     sc = hydroarm.load_scenario("seed", overrides=["duration=0.05", *sets])
     _algorithms(sc)
     _stage(sc)
-    before = {k.py_func.__name__: len(k.signatures) for k in (
-        fluid_stage, kinematics_pass, rnea_forces, aba_passes)}
+    _states(sc)
+    _mass_matrices(sc)
+    kernels = (fluid_stage, kinematics_pass, rnea_forces, aba_passes, inverse_state, forward_state)
+    before = {k.py_func.__name__: len(k.signatures) for k in kernels}
     _loop(sc)
     _postprocess(sc)
-    after = {k.py_func.__name__: len(k.signatures) for k in (
-        fluid_stage, kinematics_pass, rnea_forces, aba_passes)}
+    after = {k.py_func.__name__: len(k.signatures) for k in kernels}
     out[name] = [before, after]
 print(json.dumps(out))
 """
 
 
 def test_compile_leaves_compiles_the_signatures_the_run_uses():
-    """The first phase's leaves (plant/compiled.py compile_stage_leaf, compile_algorithm_leaves)
-    are the very overloads the
-    loop and the post-processing call: a run after them adds no signature (else the split
-    would compile them twice), in uniform flow and in field mode (a fresh process, where no
-    other test has called the kernels)."""
+    """The first phases' kernels (plant/compiled.py compile_stage_leaf,
+    compile_algorithm_leaves, compile_state_kernels) are the very overloads the loop and the
+    post-processing call: a run after them adds no signature (else the split would compile
+    them twice), in uniform flow and in field mode (a fresh process, where no other test has
+    called the kernels)."""
     import subprocess
 
     out = subprocess.run(
@@ -367,3 +369,4 @@ def test_compile_leaves_compiles_the_signatures_the_run_uses():
     # field mode: the stage's second signature (field = np.True_), the algorithms' same one
     assert waves_before == waves_after, report
     assert waves_after["fluid_stage"] == 2 and waves_after["aba_passes"] == 1, report
+    assert waves_after["forward_state"] == 2, report  # field None and np.True_

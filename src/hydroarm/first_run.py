@@ -353,19 +353,36 @@ def _algorithms(sc) -> None:
     compile_algorithm_leaves(fluid_arrays(sc.model, sc.environment)[0])
 
 
+def _states(sc) -> None:
+    """The plant's per-state kernels of ``sc``'s run (compile_state_kernels)."""
+    from hydroarm.plant.api import fluid_arrays
+    from hydroarm.plant.compiled import compile_state_kernels
+
+    compile_state_kernels(*fluid_arrays(sc.model, sc.environment))
+
+
+def _mass_matrices(sc) -> None:
+    """The mass matrices the post-processing's energy takes (rigid, and in the run's fluid)."""
+    from hydroarm.plant.api import mass_matrix
+
+    mass_matrix(sc.model, sc.q0)
+    mass_matrix(sc.model, sc.q0, env=sc.environment, base=sc.base)
+
+
 def compile_run(sc) -> None:
     """Compile the kernels of the run ``sc`` into Numba's cache, in two processes
-    (run_in_parallel): first the plant's leaves, the kinematics pass, RNEA and ABA here and
-    the fluid stage in the forked process (about equal halves); then its loop here and its
-    post-processing there, each finding the other's leaves in the cache. A prescribed run (its
-    own post-processing) compiles in one piece here."""
+    (run_in_parallel), in three phases of about equal halves: the plant's leaves (the
+    kinematics pass, RNEA and ABA here, the fluid stage in the forked process); the per-state
+    plant here, the mass matrices there; the loop here and the post-processing there, each
+    finding what the other compiled in the cache. A prescribed run (its own post-processing)
+    compiles in one piece here."""
     if sc.mode == "prescribed":
         run_in_parallel([[lambda: _loop(sc)]])
         return
     run_in_parallel(
         [
-            [lambda: _algorithms(sc), lambda: _loop(sc)],
-            [lambda: _stage(sc), lambda: _postprocess(sc)],
+            [lambda: _algorithms(sc), lambda: _states(sc), lambda: _loop(sc)],
+            [lambda: _stage(sc), lambda: _mass_matrices(sc), lambda: _postprocess(sc)],
         ]
     )
 

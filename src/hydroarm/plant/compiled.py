@@ -272,6 +272,18 @@ def compile_stage_leaf(AB: np.ndarray, FB: np.ndarray) -> None:
                 d.X66, field_switch(FB))  # fmt: skip
 
 
+def compile_state_kernels(AB: np.ndarray, FB: np.ndarray) -> None:
+    """Compile (or load) inverse_state and forward_state for the buffers AB, FB with the
+    argument types the loop and the batch kernels pass them (their leaves found compiled:
+    compile_stage_leaf, compile_algorithm_leaves)."""
+    n = arm_links(AB)
+    WS, fext = new_workspace(AB), np.zeros((n, 6))
+    _, _, base, z, out = _leaf_arguments(AB)
+    no = np.bool_(False)
+    inverse_state(AB, FB, WS, z, z, z, base, fext, no, no, out, field_switch(FB))
+    forward_state(AB, FB, WS, z, z, z, base, fext, no, no, out, field_switch(FB))
+
+
 def compile_algorithm_leaves(AB: np.ndarray) -> None:
     """Compile (or load) the kinematics pass, RNEA and ABA for the arm buffer AB with the
     argument types the per-state kernels pass them (compile_stage_leaf's other half)."""
