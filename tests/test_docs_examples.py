@@ -228,3 +228,16 @@ def test_architecture_doc_skin_friction_example():
     spec["links"][0]["hydro"]["segments"][0]["skin_friction"] = 0.0
     plain = build_model(spec, "test:sliding-rod-smooth")
     assert abs(hydroarm.inverse_dynamics(plain, [0.0], [0.5], [0.0], env=sea)[0]) < 1e-12
+
+
+def test_conventions_doc_free_joint_example():
+    """docs/conventions.md, "Joint models": a quarter turn about z at 1 m/s along the body's x
+    ends on the quarter circle of radius 2/π."""
+    from hydroarm.joints import FREE, integrate
+
+    q = integrate(FREE, [0, 0, 0, 1, 0, 0, 0], [0, 0, math.pi / 2, 1, 0, 0])
+    r = math.sqrt(0.5)
+    np.testing.assert_allclose(q, [2 / math.pi, 2 / math.pi, 0, r, 0, 0, r], rtol=0, atol=1e-15)
+    assert [f"{x:.5f}" for x in q] == [
+        "0.63662", "0.63662", "0.00000", "0.70711", "0.00000", "0.00000", "0.70711",
+    ]  # fmt: skip

@@ -23,8 +23,8 @@ from hydroarm.dynamics.lagrange import (
     lagrange_terms,
     pseudo_inertia,
 )
+from hydroarm.joints import joint_motions
 from hydroarm.kinematics import com_positions, joint_frames, link_poses
-from hydroarm.kinematics.fk import _joint_motion
 from hydroarm.kinematics.jacobian import point_jacobians
 from hydroarm.model.random import random_model
 from hydroarm.model.urdf_export import urdf_string
@@ -190,7 +190,7 @@ def test_U_equals_the_general_product_form(name):
     P = model.packed
     q = _states(model, 1, seed=8)[0]
     t = lagrange_terms(model, q)
-    Jq = _joint_motion(P.joint_type, q[None])[0]
+    Jq = joint_motions(P.joint_type, q[None])[0]
     L = P.A @ Jq @ P.B  # ^{i-1}T_i
     for j in range(P.n):
         Q = Q_PRISMATIC if P.joint_type[j] == 1 else Q_REVOLUTE
@@ -210,7 +210,7 @@ def test_U_reduces_to_the_papers_form_for_standard_dh():
     q = np.array([0.4, -1.1, 0.7])
     t = lagrange_terms(model, q)
     P = model.packed
-    A = P.A @ _joint_motion(P.joint_type, q[None])[0] @ P.B
+    A = P.A @ joint_motions(P.joint_type, q[None])[0] @ P.B
     for i in range(3):
         for j in range(i + 1):
             mats = [A[k] for k in range(j)] + [Q_REVOLUTE] + [A[k] for k in range(j, i + 1)]

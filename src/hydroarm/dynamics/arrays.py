@@ -61,9 +61,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydroarm import joints
 from hydroarm.errors import InputError
 from hydroarm.jit import kernel, views
-from hydroarm.model.model import PRISMATIC, Model
+from hydroarm.model.model import Model
 from hydroarm.spatial_nb import carve
 
 #: AB[A_N] = n, the number of links
@@ -242,15 +243,14 @@ def arm_data(WS, n):
 
 
 def motion_subspace(joint_type: int, B: np.ndarray) -> np.ndarray:
-    """S (6,) of a joint in its link's coordinates: the joint moves about/along z of the
-    frame that B maps into the link frame; for a revolute joint the axis passes through that
-    frame's origin c = -R_Bᵀ p_B, so S = [a; c × a] with a = R_Bᵀ e_z."""
+    """S (6,) of a 1-DOF joint in its link's coordinates: the joint's own S (hydroarm.joints,
+    [ω; v] in the joint frame J) carried into the link frame L, which B = ^J T_L places:
+    a = R_Bᵀ s_ω, and the linear part at L's origin R_Bᵀ s_v + c × a with c = −R_Bᵀ p_B the
+    joint frame's origin in L."""
     R, p = B[:3, :3], B[:3, 3]
-    a = R.T @ np.array([0.0, 0.0, 1.0])
-    if joint_type == PRISMATIC:
-        return np.concatenate([np.zeros(3), a])
-    c = -R.T @ p
-    return np.concatenate([a, np.cross(c, a)])
+    s = joints.motion_subspace(joint_type)[:, 0]
+    a = R.T @ s[:3]
+    return np.concatenate([a, R.T @ s[3:] + np.cross(-R.T @ p, a)])
 
 
 def arm_model_numpy(AB: np.ndarray) -> ArmModel:

@@ -9,26 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydroarm.model.model import PRISMATIC, Model
+from hydroarm.joints import joint_motions
+from hydroarm.model.model import Model
 from hydroarm.validation import as_configuration
-
-
-def _joint_motion(joint_type: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """J(q): (N, n, 4, 4) rotations about z (revolute) or translations along z (prismatic)."""
-    N, n = q.shape
-    Jq = np.zeros((N, n, 4, 4))
-    Jq[..., 3, 3] = 1.0
-    prism = joint_type == PRISMATIC
-    c, s = np.cos(q), np.sin(q)
-    c = np.where(prism, 1.0, c)
-    s = np.where(prism, 0.0, s)
-    Jq[..., 0, 0] = c
-    Jq[..., 0, 1] = -s
-    Jq[..., 1, 0] = s
-    Jq[..., 1, 1] = c
-    Jq[..., 2, 2] = 1.0
-    Jq[..., 2, 3] = np.where(prism, q, 0.0)
-    return Jq
 
 
 def chain_frames(model: Model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -37,7 +20,7 @@ def chain_frames(model: Model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``B_i``. No checks: validate ``q`` first (validation.as_configuration)."""
     P = model.packed
     N, n = q.shape
-    Jq = _joint_motion(P.joint_type, q)
+    Jq = joint_motions(P.joint_type, q)
     F = np.empty((N, n, 4, 4))
     T = np.empty((N, n, 4, 4))
     prev = np.broadcast_to(P.T_base, (N, 4, 4))

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from hydroarm.joints import motion_subspace
 from hydroarm.kinematics.fk import chain_frames
-from hydroarm.model.model import PRISMATIC, Model
+from hydroarm.model.model import Model
 from hydroarm.validation import InputError, as_configuration
 
 
@@ -22,12 +23,12 @@ def point_jacobians(
     N, n = q.shape
     Jac = np.zeros((N, 6, n))
     for j in range(link + 1):
-        z = F[:, j, :3, 2]
-        if model.packed.joint_type[j] == PRISMATIC:
-            Jac[:, 3:, j] = z
-        else:
-            Jac[:, :3, j] = z
-            Jac[:, 3:, j] = np.cross(z, points - F[:, j, :3, 3])
+        # the joint's S ([ω; v], joint frame; hydroarm.joints) in the base frame, at the points
+        s = motion_subspace(int(model.packed.joint_type[j]))[:, 0]
+        R = F[:, j, :3, :3]
+        w = R @ s[:3]
+        Jac[:, :3, j] = w
+        Jac[:, 3:, j] = R @ s[3:] + np.cross(w, points - F[:, j, :3, 3])
     return Jac
 
 
@@ -70,11 +71,11 @@ def jacobian_dot_qd(model: Model, q, qd, link: int | str = -1, point=(0.0, 0.0, 
     alpha = np.zeros((N, 3))  # spatial acceleration A = [alpha; a0]
     a0 = np.zeros((N, 3))
     for k in range(i + 1):
-        z = F[:, k, :3, 2]
-        if model.packed.joint_type[k] == PRISMATIC:
-            s_w, s_v = np.zeros_like(z), z
-        else:
-            s_w, s_v = z, np.cross(F[:, k, :3, 3], z)
+        # the joint's S (hydroarm.joints) in the base frame, about the base origin
+        s = motion_subspace(int(model.packed.joint_type[k]))[:, 0]
+        R = F[:, k, :3, :3]
+        s_w = R @ s[:3]
+        s_v = R @ s[3:] + np.cross(F[:, k, :3, 3], s_w)
         qdk = qdb[:, k : k + 1]
         # crm(V) S = [w × s_w; w × s_v + v0 × s_w]
         alpha += np.cross(w, s_w) * qdk

@@ -23,11 +23,11 @@ from typing import Any, Literal
 import numpy as np
 
 from hydroarm.errors import InputError
+from hydroarm.joints import PRISMATIC, REVOLUTE
 from hydroarm.pickling import PickleByFields
 from hydroarm.spatial import combine_inertias, spatial_inertia
 
 JointType = Literal["revolute", "prismatic"]
-REVOLUTE, PRISMATIC = 0, 1
 DRAG_KINDS = ("white", "cheng", "constant", "table")
 
 
