@@ -272,8 +272,9 @@ def _pack_arm(model: Model, I_extra: np.ndarray | None) -> np.ndarray:
     AB[A_N] = n
     m = arm_model_numpy(AB)
     for i in range(n):
-        root = i == 0  # a chain: joint i hangs from link i - 1, the first from the mounting frame
-        m.parent[i] = -1.0 if root else float(i - 1)
+        lam = int(P.parent[i])  # λ(i); −1: the mounting frame
+        root = lam < 0
+        m.parent[i] = float(lam)
         A = P.T_base @ P.A[i] if root else P.A[i]
         B = P.B[i]
         m.jtype[i] = float(P.joint_type[i])

@@ -94,8 +94,10 @@ def rigid_terms(
       the motion transform base → link (R, p: the link pose).
 
     ``I_spatial`` (n, 6, 6): link-frame inertias to use instead of the rigid ones (e.g. with
-    added mass). No input checks (callers validate).
+    added mass). No input checks (callers validate). Serial chains only (V sums every earlier
+    joint): a tree is refused by name.
     """
+    model.require_chain("the Coriolis matrix")
     F, T = chain_frames(model, q)
     z, p = F[..., :3, 2], F[..., :3, 3]
     prism = (model.packed.joint_type == PRISMATIC)[:, None]

@@ -149,6 +149,7 @@ def lagrange_terms(model: Model, q, gravity=(0.0, 0.0, -9.81)) -> LagrangeTerms:
     adds a leading N to every array except ``J`` (U2 then holds N·n³·16 floats: for long
     batches of τ use inverse_dynamics_lagrange, which works in chunks).
     """
+    model.require_chain("the Lagrange form (eq. 19-22)")
     qb, single = as_configuration(model, q)
     t = _terms(model, qb, _gravity4(gravity))
     if not single:
@@ -163,6 +164,7 @@ def inverse_dynamics_lagrange(model: Model, q, qd, qdd, gravity=(0.0, 0.0, -9.81
     fluid, no external forces. ``q`` (rad/m), ``qd``, ``qdd``: (n,) or (N, n), all the same
     shape; ``gravity`` (m/s²) in the base frame. Returns (n,) or (N, n).
     """
+    model.require_chain("the Lagrange form (eq. 21)")
     qb, single = as_configuration(model, q, "q")
     qdb, single_d = as_configuration(model, qd, "qd")
     qddb, single_dd = as_configuration(model, qdd, "qdd")

@@ -23,8 +23,10 @@ def chain_frames(model: Model, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Jq = joint_motions(P.joint_type, q)
     F = np.empty((N, n, 4, 4))
     T = np.empty((N, n, 4, 4))
-    prev = np.broadcast_to(P.T_base, (N, 4, 4))
+    base = np.broadcast_to(P.T_base, (N, 4, 4))
     for i in range(n):
+        lam = int(P.parent[i])  # parents come before their children
+        prev = base if lam < 0 else T[:, lam]
         F[:, i] = prev @ P.A[i] @ Jq[:, i]
         T[:, i] = F[:, i] @ P.B[i]
         prev = T[:, i]

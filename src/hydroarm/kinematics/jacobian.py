@@ -22,7 +22,7 @@ def point_jacobians(
         F, _ = chain_frames(model, q)
     N, n = q.shape
     Jac = np.zeros((N, 6, n))
-    for j in range(link + 1):
+    for j in model.ancestors(link):
         # the joint's S ([ω; v], joint frame; hydroarm.joints) in the base frame, at the points
         s = motion_subspace(int(model.packed.joint_type[j]))[:, 0]
         R = F[:, j, :3, :3]
@@ -70,7 +70,7 @@ def jacobian_dot_qd(model: Model, q, qd, link: int | str = -1, point=(0.0, 0.0, 
     v0 = np.zeros((N, 3))
     alpha = np.zeros((N, 3))  # spatial acceleration A = [alpha; a0]
     a0 = np.zeros((N, 3))
-    for k in range(i + 1):
+    for k in model.ancestors(i):  # root first: V_{k-1} is k's parent's
         # the joint's S (hydroarm.joints) in the base frame, about the base origin
         s = motion_subspace(int(model.packed.joint_type[k]))[:, 0]
         R = F[:, k, :3, :3]

@@ -100,6 +100,7 @@ def build_model(spec: ModelSpec | dict, source: str = "", base_dir: Path | None 
     for i, lk in enumerate(spec.links):
         joints.append(_joint(lk.joint, i))
         links.append(_body(lk, lk.name, f"links[{i}] ({lk.name!r})", base_dir, problems))
+    parents = _parents(spec, problems)
     payload = None
     if spec.payload is not None:
         payload = _body(spec.payload, spec.payload.name, "payload", base_dir, problems)
@@ -114,7 +115,40 @@ def build_model(spec: ModelSpec | dict, source: str = "", base_dir: Path | None 
         tool=_frozen(_placement(spec.tool)),
         payload=payload,
         source=source,
+        parents=() if parents == list(range(-1, len(links) - 1)) else tuple(parents),
     )
+
+
+def _parents(spec: ModelSpec, problems: list[str]) -> list[int]:
+    """λ(i) of every link from its ``parent`` key (default: the link before it), with a
+    problem for an unknown or later parent, and for a ``dh`` joint on a child of a link that
+    has more than one child (its axis would be its parent's z axis, shared with a sibling)."""
+    index = {lk.name: i for i, lk in enumerate(spec.links)}
+    parents = []
+    for i, lk in enumerate(spec.links):
+        if lk.parent is None:
+            parents.append(i - 1)
+        elif lk.parent == "base":
+            parents.append(-1)
+        elif index.get(lk.parent, len(spec.links)) < i:
+            parents.append(index[lk.parent])
+        else:
+            where = "a later link" if lk.parent in index else "no link of this model"
+            problems.append(
+                f"links[{i}] ({lk.name!r}).parent: {lk.parent!r} is {where}; a link's parent is "
+                'an earlier link\'s name or "base"'
+            )
+            parents.append(i - 1)
+    children = [parents.count(i) for i in range(-1, len(spec.links))]
+    for i, lk in enumerate(spec.links):
+        if children[parents[i] + 1] > 1 and lk.joint.dh is not None:
+            parent = "the mounting frame" if parents[i] < 0 else repr(spec.links[parents[i]].name)
+            problems.append(
+                f"links[{i}] ({lk.name!r}).joint: a dh joint turns about its parent's z axis, "
+                f"and {parent} has {children[parents[i] + 1]} children: place this link by "
+                "origin or mdh"
+            )
+    return parents
 
 
 def _placement(p: Placement) -> np.ndarray:

@@ -255,7 +255,8 @@ class Joint(PickleByFields):
 class PackedModel:
     """Contiguous read-only arrays for the compiled kernels (n joints, m segments).
 
-    Per joint: ``joint_type`` (0 revolute, 1 prismatic), ``A``/``B`` (n, 4, 4), limits,
+    Per joint: ``joint_type`` (hydroarm.joints codes), ``parent`` (λ(i), −1 the mounting
+    frame), ``A``/``B`` (n, 4, 4), limits,
     friction and ``armature`` (n,). Per link, with the payload merged into the last link:
     ``mass`` (n,), ``com`` (n, 3), ``inertia_com`` (n, 3, 3), ``I_spatial`` (n, 6, 6) about
     the link origin in [ω; v] order, ``volume`` (n,), ``cob`` (n, 3). Per segment:
@@ -268,6 +269,7 @@ class PackedModel:
 
     n: int
     joint_type: np.ndarray
+    parent: np.ndarray
     A: np.ndarray
     B: np.ndarray
     T_base: np.ndarray
@@ -320,7 +322,53 @@ class Model(PickleByFields):
     payload: Body | None = None
     description: str = ""
     source: str = ""
+    #: λ(i), the parent link of each link (−1: the mounting frame); empty: a chain (i − 1)
+    parents: tuple[int, ...] = ()
     _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if self.parents:
+            n = len(self.links)
+            if len(self.parents) != n or any(
+                not -1 <= int(p) < i for i, p in enumerate(self.parents)
+            ):
+                raise InputError(
+                    f"model {self.name!r}: parents must give each of the {n} links a parent "
+                    f"index before it (−1: the mounting frame), got {list(self.parents)}"
+                )
+
+    @property
+    def parent(self) -> tuple[int, ...]:
+        """λ(i) for every link i: its parent link's index, −1 for the mounting frame (a chain:
+        i − 1)."""
+        return (
+            tuple(int(p) for p in self.parents)
+            if self.parents
+            else tuple(range(-1, len(self.links) - 1))
+        )
+
+    def ancestors(self, link: int) -> list[int]:
+        """The links from the root down to ``link`` (an index), itself included: the joints
+        that move it."""
+        path, i = [], int(link)
+        parent = self.parent
+        while i >= 0:
+            path.append(i)
+            i = parent[i]
+        return path[::-1]
+
+    @property
+    def is_chain(self) -> bool:
+        """Whether every link hangs from the one before it (a serial chain)."""
+        return self.parent == tuple(range(-1, len(self.links) - 1))
+
+    def require_chain(self, what: str) -> None:
+        """InputError naming ``what`` unless the model is a serial chain."""
+        if not self.is_chain:
+            raise InputError(
+                f"{what} works on serial chains only; model {self.name!r} is a tree "
+                f"(parents {list(self.parent)})"
+            )
 
     def derived(self, key: str, build):
         """Data derived from this (constant) model, built once by ``build(model)`` and kept:
@@ -383,6 +431,7 @@ class Model(PickleByFields):
             and np.array_equal(self.base, other.base)
             and np.array_equal(self.tool, other.tool)
             and self.payload == other.payload
+            and self.parent == other.parent
         )
 
     __hash__ = None  # type: ignore[assignment]
@@ -440,6 +489,7 @@ def _pack(model: Model) -> PackedModel:
     return PackedModel(
         n=n,
         joint_type=ro([REVOLUTE if j.type == "revolute" else PRISMATIC for j in J], np.int64),
+        parent=ro(model.parent, np.int64),
         A=ro([j.A for j in J]).reshape(n, 4, 4),
         B=ro([j.B for j in J]).reshape(n, 4, 4),
         T_base=ro(model.base),

@@ -356,6 +356,9 @@ class LinkSpec(BodySpec):
 
     name: str
     joint: JointSpec
+    #: the link this one hangs from (an earlier link's name; "base": the mounting frame);
+    #: default the link before it (the first: the mounting frame)
+    parent: str | None = None
 
 
 class PayloadSpec(BodySpec):

@@ -125,9 +125,14 @@ def urdf_string(model: Model) -> str:
     ext = Element("hydroarm", version=EXTENSION_VERSION)
     if model.description:
         ext.set("description", model.description)
-    parent = "base_link"
-    T_parent = model.base  # parent URDF frame -> frame the next A_i starts from
+
+    def parent_of(i: int) -> tuple[str, np.ndarray]:
+        """(URDF parent link, parent URDF frame -> the frame link i's A_i starts from)."""
+        lam = model.parent[i]
+        return ("base_link", model.base) if lam < 0 else (model.links[lam].name, P.B[lam])
+
     for i, (jt, lk) in enumerate(zip(model.joints, model.links, strict=True)):
+        parent, T_parent = parent_of(i)
         link_name = lk.name
         _add_body(robot, link_name, lk, P.B[i])
         joint = SubElement(robot, "joint", name=jt.name, type=jt.type)
@@ -155,8 +160,7 @@ def urdf_string(model: Model) -> str:
             gear_ratio=_num(jt.gear_ratio),
         )
         _extension_body(ext, link_name, lk, P.B[i])
-        parent = link_name
-        T_parent = P.B[i]
+    parent, T_parent = model.links[-1].name, P.B[-1]  # tool and payload: on the last link
     if model.payload is not None:
         pl = model.payload
         name = _free_name(model, pl.name)

@@ -97,12 +97,16 @@ class FluidPower:
 def project(model: Model, F: np.ndarray, T: np.ndarray, f: np.ndarray) -> np.ndarray:
     """τ (N, n) of link wrenches f (N, n, 6) (link coordinates, about the link origins) given
     the joint frames F and link poses T (N, n, 4, 4) in the mounting frame:
-    τ_j = S_jᵀ Σ_{i≥j} f_i, all in the mounting frame (S_j from joint j's frame)."""
+    τ_j = S_jᵀ Σ_{i in the subtree of j} f_i, all in the mounting frame (S_j from joint j's
+    frame)."""
     R, p = T[..., :3, :3], T[..., :3, 3]
     F0 = np.einsum("tnij,tnj->tni", R, f[..., 3:])
     N0 = np.einsum("tnij,tnj->tni", R, f[..., :3]) + np.cross(p, F0)
-    Fc = np.cumsum(F0[:, ::-1], axis=1)[:, ::-1]
-    Nc = np.cumsum(N0[:, ::-1], axis=1)[:, ::-1]
+    Fc, Nc = F0.copy(), N0.copy()  # subtree sums, children (after their parents) first
+    for i, lam in reversed(list(enumerate(model.parent))):
+        if lam >= 0:
+            Fc[:, lam] += Fc[:, i]
+            Nc[:, lam] += Nc[:, i]
     z, o = F[..., :3, 2], F[..., :3, 3]
     rot = np.einsum("tni,tni->tn", z, Nc - np.cross(o, Fc))
     lin = np.einsum("tni,tni->tn", z, Fc)

@@ -1,0 +1,161 @@
+"""Kinematic trees (issue 18 item 2, first part): a model file's ``parent`` key, the tree in the
+packed model and the kernels, FK, the mass matrix, RNEA and ABA against Pinocchio built from
+the exported URDF (joints matched by name), and the errors for what stays chains-only."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import hydroarm
+from hydroarm.dynamics.lagrange import inverse_dynamics_lagrange
+from hydroarm.errors import InputError, ModelError
+from hydroarm.kinematics import joint_frames
+from hydroarm.model.build import build_model
+
+
+def _link(name, parent, xyz, rpy=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0), mass=1.0, L=0.3):
+    """A link of length L along its x axis on a revolute joint placed by ``origin``."""
+    return {
+        "name": name,
+        "parent": parent,
+        "mass": mass,
+        "com": [L / 2, 0.01, -0.02],
+        "inertia": {"ixx": 0.002, "iyy": mass * L**2 / 12, "izz": mass * L**2 / 12 + 0.001,
+                    "ixy": 0.0003},
+        "joint": {"name": f"j_{name}", "type": "revolute",
+                  "origin": {"xyz": list(xyz), "rpy": list(rpy)}, "axis": list(axis)},
+        "hydro": {"segments": [{"start": [0, 0, 0], "end": [L, 0, 0], "diameter": 0.06,
+                                "drag": {"model": "constant", "cd": 1.1}}]},
+    }  # fmt: skip
+
+
+def branched_spec() -> dict:
+    """A body on a yaw joint carrying two 3-joint arms (left, right) and a 2-joint tail."""
+    links = [_link("body", None, (0, 0, 0.1), mass=3.0, L=0.4)]
+    for side, y in (("left", 0.15), ("right", -0.15)):
+        links += [
+            _link(f"{side}1", "body", (0.3, y, 0.0), rpy=(1.2 * np.sign(y), 0.0, 0.0)),
+            _link(f"{side}2", f"{side}1", (0.3, 0.0, 0.0), axis=(0.0, 1.0, 0.0)),
+            _link(f"{side}3", f"{side}2", (0.3, 0.0, 0.0), axis=(1.0, 0.0, 0.0), L=0.2),
+        ]
+    links += [
+        _link("tail1", "body", (-0.1, 0.0, 0.0), rpy=(0.0, 0.0, np.pi), axis=(0.0, 1.0, 0.0)),
+        _link("tail2", "tail1", (0.3, 0.0, 0.0), L=0.2),
+    ]
+    return {"name": "branched", "links": links}
+
+
+@pytest.fixture(scope="module")
+def tree(tmp_path_factory):
+    model = build_model(branched_spec(), "test:branched")
+    path = tmp_path_factory.mktemp("tree") / "branched.urdf"
+    hydroarm.export_urdf(model, path)
+    pm = pin.buildModelFromUrdf(str(path))
+    return model, pm
+
+
+def _pin_index(model, pm):
+    """Pinocchio's velocity index of each of our joints, matched by name."""
+    return np.array([pm.joints[pm.getJointId(j.name)].idx_v for j in model.joints])
+
+
+def _pin_q(model, pm, q):
+    """Pinocchio's configuration for our q: a continuous joint (nq 2) holds (cos q, sin q)."""
+    qp = pin.neutral(pm)
+    for j, qi in zip(model.joints, q, strict=True):
+        jm = pm.joints[pm.getJointId(j.name)]
+        qp[jm.idx_q : jm.idx_q + jm.nq] = [np.cos(qi), np.sin(qi)] if jm.nq == 2 else [qi]
+    return qp
+
+
+def test_parent_key_builds_the_tree():
+    model = build_model(branched_spec(), "test:branched")
+    assert model.parent == (-1, 0, 1, 2, 0, 4, 5, 0, 7)
+    assert not model.is_chain and model.packed.parent.tolist() == list(model.parent)
+    assert model.ancestors(6) == [0, 4, 5, 6]
+    assert hydroarm.load_model("seed").is_chain
+
+
+def test_tree_matches_pinocchio_in_vacuum(tree):
+    """FK, M, RNEA and ABA of the branched model equal Pinocchio's (from the exported URDF,
+    joints matched by name) to 1e-9."""
+    model, pm = tree
+    pd = pm.createData()
+    idx = _pin_index(model, pm)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q, qd, qdd = rng.uniform(-1.5, 1.5, (3, model.dof))
+        qp, vp, ap = _pin_q(model, pm, q), np.empty(pm.nv), np.empty(pm.nv)
+        vp[idx], ap[idx] = qd, qdd
+        M = pin.crba(pm, pd, qp)
+        M = np.triu(M) + np.triu(M, 1).T
+        np.testing.assert_allclose(
+            hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], rtol=0, atol=1e-9
+        )
+        tau = pin.rnea(pm, pd, qp, vp, ap)[idx]
+        np.testing.assert_allclose(
+            hydroarm.inverse_dynamics(model, q, qd, qdd, friction=False), tau, rtol=0, atol=1e-9
+        )
+        taup = np.empty(pm.nv)
+        taup[idx] = tau
+        np.testing.assert_allclose(
+            hydroarm.forward_dynamics(model, q, qd, tau, friction=False),
+            pin.aba(pm, pd, qp, vp, taup)[idx],
+            rtol=0,
+            atol=1e-9,
+        )
+        # the exported URDF link i is our joint frame i (hydroarm.model.urdf_export)
+        pin.framesForwardKinematics(pm, pd, qp)
+        F = joint_frames(model, q)
+        for i, lk in enumerate(model.links):
+            np.testing.assert_allclose(
+                F[i], pd.oMf[pm.getFrameId(lk.name)].homogeneous, rtol=0, atol=1e-12
+            )
+        i = model.link_index("left3")
+        origin = np.linalg.inv(model.packed.B[i])[:3, 3]  # joint frame 3's origin, link coords
+        J = hydroarm.jacobian(model, q, "left3", point=origin)
+        pin.computeJointJacobians(pm, pd, qp)
+        Jp = pin.getFrameJacobian(
+            pm, pd, pm.getFrameId("left3"), pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+        np.testing.assert_allclose(J[:3], Jp[3:][:, idx], rtol=0, atol=1e-9)  # ω rows
+        np.testing.assert_allclose(J[3:], Jp[:3][:, idx], rtol=0, atol=1e-9)  # v rows
+        assert not J[:, model.link_index("right1")].any()  # another branch: no column
+
+
+def test_tree_in_water_rnea_and_aba_agree(tree):
+    """With every fluid effect, ABA inverts RNEA on the tree (the fluid stage walks parents)."""
+    model, _ = tree
+    sea = hydroarm.Environment.seawater(current=(0.3, 0.1, 0.0))
+    rng = np.random.default_rng(5)
+    q, qd, qdd = rng.uniform(-1.0, 1.0, (3, model.dof))
+    tau = hydroarm.inverse_dynamics(model, q, qd, qdd, env=sea)
+    np.testing.assert_allclose(
+        hydroarm.forward_dynamics(model, q, qd, tau, env=sea), qdd, rtol=0, atol=1e-9
+    )
+    parts = hydroarm.hydro_breakdown(model, q, qd, qdd, sea)
+    total = sum(getattr(parts, k) for k in parts.as_dict() if k != "total")
+    np.testing.assert_allclose(total, tau, rtol=0, atol=1e-9)
+
+
+def test_bad_parents_are_named():
+    spec = branched_spec()
+    spec["links"][1]["parent"] = "left3"
+    with pytest.raises(ModelError, match=r"links\[1\] \('left1'\)\.parent: 'left3' is a later"):
+        build_model(spec, "test:bad")
+    spec = branched_spec()
+    dh = {"a": 0.3, "alpha": 0.0, "d": 0.0, "theta": 0.0}
+    spec["links"][4]["joint"] = {"name": "j_right1", "type": "revolute", "dh": dh}
+    with pytest.raises(ModelError, match=r"links\[4\] \('right1'\)\.joint: a dh joint"):
+        build_model(spec, "test:bad-dh")
+
+
+def test_chains_only_parts_refuse_a_tree(tree):
+    model, _ = tree
+    z = np.zeros(model.dof)
+    with pytest.raises(InputError, match="Lagrange form .* serial chains only; model 'branched'"):
+        inverse_dynamics_lagrange(model, z, z, z)
+    with pytest.raises(InputError, match="Coriolis matrix works on serial chains only"):
+        hydroarm.coriolis_matrix(model, z, z)
