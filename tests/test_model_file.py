@@ -368,6 +368,7 @@ def test_packed_shapes_and_dtypes(seed):
         "B": (n, 4, 4),
         "T_base": (4, 4),
         "T_tool": (4, 4),
+        "parent": (n,),
         "q_lower": (n,),
         "q_upper": (n,),
         "qd_max": (n,),
@@ -403,6 +404,7 @@ def test_packed_shapes_and_dtypes(seed):
     for name, shape in shapes.items():
         assert getattr(p, name).shape == shape, name
     assert p.joint_type.dtype == np.int64 and list(p.joint_type) == [0, 0, 0]
+    assert p.parent.dtype == np.int64 and list(p.parent) == [-1, 0, 1]  # a chain
     assert p.seg_link.dtype == np.int64 and list(p.seg_link) == [0, 1, 2]
     assert p.seg_lumped.dtype == np.bool_ and p.seg_finite.dtype == np.bool_
     assert list(p.seg_drag_kind) == [DRAG_KINDS.index("white")] * 3

@@ -4,6 +4,8 @@ the exported URDF (joints matched by name), and the errors for what stays chains
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -157,5 +159,119 @@ def test_chains_only_parts_refuse_a_tree(tree):
     z = np.zeros(model.dof)
     with pytest.raises(InputError, match="Lagrange form .* serial chains only; model 'branched'"):
         inverse_dynamics_lagrange(model, z, z, z)
-    with pytest.raises(InputError, match="Coriolis matrix works on serial chains only"):
-        hydroarm.coriolis_matrix(model, z, z)
+
+
+GRIPPER_URDF = """<?xml version="1.0"?>
+<robot name="forked">
+  <link name="base"/>
+  <link name="arm"><inertial><origin xyz="0.2 0 0"/><mass value="2"/>
+    <inertia ixx="0.01" iyy="0.05" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="palm"><inertial><origin xyz="0.02 0 0"/><mass value="0.5"/>
+    <inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="left"><inertial><origin xyz="0.03 0 0"/><mass value="0.1"/>
+    <inertia ixx="1e-4" iyy="2e-4" izz="2e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="right"><inertial><origin xyz="0.03 0 0"/><mass value="0.1"/>
+    <inertia ixx="1e-4" iyy="2e-4" izz="2e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0.1" rpy="0 0.3 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="10" velocity="2"/></joint>
+  <joint name="wrist_mount" type="fixed"><parent link="arm"/><child link="palm"/>
+    <origin xyz="0.4 0 0" rpy="0.1 0 0"/></joint>
+  <joint name="finger_left" type="prismatic"><parent link="palm"/><child link="left"/>
+    <origin xyz="0.05 0.02 0"/><axis xyz="0 1 0"/>
+    <limit lower="0" upper="0.04" effort="5" velocity="0.1"/></joint>
+  <joint name="finger_right" type="revolute"><parent link="palm"/><child link="right"/>
+    <origin xyz="0.05 -0.02 0" rpy="0 0 -0.4"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="5" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_urdf_tree_import_matches_pinocchio(tmp_path):
+    """A URDF whose palm (on a fixed joint) carries two fingers imports as a tree (the palm
+    merged into the arm, both fingers hanging from it) with Pinocchio's M, RNEA and ABA."""
+    path = tmp_path / "forked.urdf"
+    path.write_text(GRIPPER_URDF, encoding="utf-8")
+    model = hydroarm.load_model(path)
+    assert [lk.name for lk in model.links] == ["arm", "left", "right"]
+    assert model.parent == (-1, 0, 0)
+    pm = pin.buildModelFromUrdf(str(path))
+    pd = pm.createData()
+    idx = _pin_index(model, pm)
+    rng = np.random.default_rng(8)
+    for _ in range(5):
+        q, qd, qdd = rng.uniform(-0.5, 0.5, (3, model.dof))
+        qp, vp, ap = _pin_q(model, pm, q), np.empty(pm.nv), np.empty(pm.nv)
+        vp[idx], ap[idx] = qd, qdd
+        M = pin.crba(pm, pd, qp)
+        M = np.triu(M) + np.triu(M, 1).T
+        np.testing.assert_allclose(
+            hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], rtol=0, atol=1e-9
+        )
+        tau = pin.rnea(pm, pd, qp, vp, ap)[idx]
+        np.testing.assert_allclose(
+            hydroarm.inverse_dynamics(model, q, qd, qdd, friction=False), tau, rtol=0, atol=1e-9
+        )
+        taup = np.zeros(pm.nv)
+        taup[idx] = tau
+        np.testing.assert_allclose(
+            hydroarm.forward_dynamics(model, q, qd, tau, friction=False),
+            pin.aba(pm, pd, qp, vp, taup)[idx],
+            rtol=0,
+            atol=1e-9,
+        )
+
+
+def test_tree_survives_the_urdf_round_trip(tree, tmp_path):
+    model, _ = tree
+    path = tmp_path / "again.urdf"
+    hydroarm.export_urdf(model, path)
+    again = hydroarm.load_model(path)
+    assert again.parent == model.parent
+    q = np.random.default_rng(1).uniform(-1, 1, model.dof)
+    np.testing.assert_allclose(
+        hydroarm.mass_matrix(again, q), hydroarm.mass_matrix(model, q), rtol=0, atol=1e-12
+    )
+
+
+def test_tree_coriolis_matrix_is_pinocchios_and_christoffel(tree):
+    """On the tree, C(q, q̇) equals Pinocchio's computeCoriolisMatrix, C q̇ is the
+    velocity-product torque RNEA(q, q̇, 0) − G(q), and Ṁ − 2C is skew-symmetric."""
+    model, pm = tree
+    pd = pm.createData()
+    idx = _pin_index(model, pm)
+    rng = np.random.default_rng(11)
+    q, qd = rng.uniform(-1.0, 1.0, (2, model.dof))
+    C = hydroarm.coriolis_matrix(model, q, qd)
+    vp = np.empty(pm.nv)
+    vp[idx] = qd
+    Cp = pin.computeCoriolisMatrix(pm, pd, _pin_q(model, pm, q), vp)
+    np.testing.assert_allclose(C, Cp[np.ix_(idx, idx)], rtol=0, atol=1e-9)
+    z = np.zeros(model.dof)
+    h = hydroarm.inverse_dynamics(model, q, qd, z, friction=False)
+    g = hydroarm.inverse_dynamics(model, q, z, z, friction=False)
+    np.testing.assert_allclose(C @ qd, h - g, rtol=0, atol=1e-9)
+    eps = 1e-6
+    Mdot = hydroarm.mass_matrix(model, q + eps * qd) - hydroarm.mass_matrix(model, q - eps * qd)
+    Mdot /= 2 * eps
+    K = Mdot - 2 * C
+    np.testing.assert_allclose(K, -K.T, rtol=0, atol=1e-7)
+
+
+def test_model_show_draws_the_tree(tree, tmp_path):
+    from click.testing import CliRunner
+
+    from hydroarm.cli import cli
+
+    model, _ = tree
+    path = tmp_path / "branched.urdf"
+    hydroarm.export_urdf(model, path)
+    r = CliRunner().invoke(cli, ["model", "show", str(path)])
+    assert r.exit_code == 0, r.output
+    assert "├── left1  (j_left1)" in r.output and "    └── tail2  (j_tail2)" in r.output
+    r = CliRunner().invoke(cli, ["model", "show", str(path), "--json"])
+    data = json.loads(r.output)
+    assert data["tree"] is True
+    assert [lk["parent"] for lk in data["links"]][:3] == ["base", "body", "left1"]
+    r = CliRunner().invoke(cli, ["model", "show", "seed", "--json"])
+    assert json.loads(r.output)["tree"] is False

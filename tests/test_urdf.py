@@ -221,14 +221,6 @@ def test_continuous_joint_has_no_position_limits():
         (_chain_urdf(BASIC + '<link name="x"/>'), "one root link"),
         (
             _chain_urdf(
-                BASIC
-                + """<link name="c"/><joint name="j2" type="revolute"><parent link="a"/>
-                <child link="c"/><limit effort="1" velocity="1"/></joint>"""
-            ),
-            "serial chains",
-        ),
-        (
-            _chain_urdf(
                 BASIC.replace('<axis xyz="0 1 0"/>', '<axis xyz="0 1 0"/><mimic joint="j0"/>')
             ),
             "mimic",

@@ -156,16 +156,19 @@ def model_summary(model: Model) -> dict:
     SI units and radians; keys carry their unit where it helps (``mass_kg``, ``alpha_rad``);
     joint limits, friction and motor values are in the units of the joint's ``units`` entry
     (rad or m); absent (infinite) limits are None. ``total_volume_m3`` is the buoyancy volume
-    of every link and the payload; ``in_water`` their weight in seawater (_in_water).
+    of every link and the payload; ``in_water`` their weight in seawater (_in_water); each
+    link's ``parent`` is its parent link's name or "base"; ``tree`` whether the links branch.
     """
     links = []
-    for j, b in zip(model.joints, model.links, strict=True):
-        links.append({**_body_summary(b), "joint": j.name})
+    for j, b, lam in zip(model.joints, model.links, model.parent, strict=True):
+        parent = "base" if lam < 0 else model.links[lam].name
+        links.append({**_body_summary(b), "joint": j.name, "parent": parent})
     return {
         "name": model.name,
         "description": model.description,
         "source": model.source,
         "dof": model.dof,
+        "tree": not model.is_chain,
         "n_segments": model.n_segments,
         "total_mass_kg": model.total_mass,
         "total_volume_m3": math.fsum(b.volume for b in model.bodies),

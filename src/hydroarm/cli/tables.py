@@ -273,10 +273,26 @@ def payload_table(s: dict) -> Table | None:
     return t
 
 
+def link_tree(s: dict):
+    """The links as a tree (rich.tree.Tree): each under its parent, with its joint."""
+    from rich.text import Text
+    from rich.tree import Tree
+
+    root = Tree(Text("base", style="bold"))
+    nodes = {"base": root}
+    for lk in s["links"]:  # parents come before their children
+        label = Text(lk["name"]) + Text(f"  ({lk['joint']})", style="dim")
+        nodes[lk["name"]] = nodes[lk["parent"]].add(label)
+    return root
+
+
 def print_model_summary(s: dict, console: Console | None = None) -> None:
     """Print the tables of a model summary."""
     console = console or make_console()
     console.print(header_table(s))
+    if s.get("tree"):
+        console.print()
+        console.print(link_tree(s))
     for table in (
         kinematics_table(s),
         inertials_table(s),

@@ -23,16 +23,20 @@ Pinocchio's ``computeCoriolisMatrix`` returns (tests/test_coriolis_energy.py). T
 CoM form Σ m J_vᵀ J̇_v + J_ωᵀ (I_w J̇_ω + (ω×) I_w J_ω) also makes Ṁ − 2C skew and gives the same
 C q̇, but is not Christoffel (its angular B is ω× I_w instead of ½(ω× I_w − I_w ω× − (I_w ω)×)).
 
-C is assembled with composite (suffix-summed) inertias: C_jk = S_jᵀ (Î_m Ṡ_k + B̂_m S_k),
-m = max(j, k), Î_m = Σ_{i≥m} I_i, B̂_m = Σ_{i≥m} B_i.
+C is assembled with composite (subtree-summed) inertias: C_jk = S_jᵀ (Î_m Ṡ_k + B̂_m S_k)
+with m the deeper of j and k when one is the other's ancestor (the links i whose J_i has both
+columns are m's subtree; in a chain m = max(j, k)), Î_m = Σ_{i in subtree(m)} I_i, B̂_m
+likewise, and C_jk = 0 for joints on different branches. On a tree J_i's columns are the
+joints of i's ancestors (the rest zero), and V_i = V_λ(i) + S_i q̇_i.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from hydroarm.joints import motion_subspace
 from hydroarm.kinematics.fk import chain_frames
-from hydroarm.model.model import PRISMATIC, Model
+from hydroarm.model.model import Model
 from hydroarm.validation import InputError, as_configuration
 
 
@@ -87,22 +91,24 @@ def rigid_terms(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(S, V, I) for batches q, q̇ (N, n), all in base coordinates about the base origin:
 
-    - S (N, n, 6): joint motion subspaces, [z; p × z] (revolute) or [0; z] (prismatic), with z
-      and p the joint axis and a point on it (fk.joint_frames);
-    - V (N, n, 6): link spatial velocities V_i = Σ_{j≤i} S_j q̇_j;
+    - S (N, n, 6): joint motion subspaces (hydroarm.joints' S of each joint frame,
+      fk.joint_frames: [z; p × z] revolute, [0; z] prismatic, z and p the axis and a point on it);
+    - V (N, n, 6): link spatial velocities V_i = V_λ(i) + S_i q̇_i (the roots': S_i q̇_i);
     - I (N, n, 6, 6): link spatial inertias I⁰ = Xᵀ I_link X, X = ⁱX₀ = [[Rᵀ, 0], [−Rᵀ p̃, Rᵀ]]
       the motion transform base → link (R, p: the link pose).
 
     ``I_spatial`` (n, 6, 6): link-frame inertias to use instead of the rigid ones (e.g. with
-    added mass). No input checks (callers validate). Serial chains only (V sums every earlier
-    joint): a tree is refused by name.
+    added mass). No input checks (callers validate).
     """
-    model.require_chain("the Coriolis matrix")
     F, T = chain_frames(model, q)
-    z, p = F[..., :3, 2], F[..., :3, 3]
-    prism = (model.packed.joint_type == PRISMATIC)[:, None]
-    S = np.concatenate([np.where(prism, 0.0, z), np.where(prism, z, _cross(p, z))], -1)
-    V = np.cumsum(S * qd[..., None], axis=1)
+    s = np.array([motion_subspace(int(t))[:, 0] for t in model.packed.joint_type])  # (n, 6)
+    w = np.einsum("knij,nj->kni", F[..., :3, :3], s[:, :3])
+    S = np.concatenate([w, np.einsum("knij,nj->kni", F[..., :3, :3], s[:, 3:])
+                        + _cross(F[..., :3, 3], w)], -1)  # fmt: skip
+    V = S * qd[..., None]
+    for i, lam in enumerate(model.parent):
+        if lam >= 0:  # parents come first
+            V[:, i] += V[:, lam]
     Rt = np.swapaxes(T[..., :3, :3], -1, -2)
     X = np.zeros(T.shape[:-2] + (6, 6))
     X[..., :3, :3] = Rt
@@ -127,11 +133,19 @@ def coriolis_matrix_rigid(model: Model, q, qd, I_spatial: np.ndarray | None = No
     Sd = (crm @ S[..., None])[..., 0]  # Ṡ_k = V_k × S_k
     IV = (I @ V[..., None])[..., 0]
     B = 0.5 * (-np.swapaxes(crm, -1, -2) @ I - I @ crm + _crf_bar(IV))
-    Ic = np.cumsum(I[:, ::-1], axis=1)[:, ::-1]  # composite Σ_{i≥m}
-    Bc = np.cumsum(B[:, ::-1], axis=1)[:, ::-1]
+    Ic, Bc = I.copy(), B.copy()  # composites: subtree sums, children (after parents) first
+    for i, lam in reversed(list(enumerate(model.parent))):
+        if lam >= 0:
+            Ic[:, lam] += Ic[:, i]
+            Bc[:, lam] += Bc[:, i]
     n = model.dof
-    m = np.maximum.outer(np.arange(n), np.arange(n))
+    m = np.maximum.outer(np.arange(n), np.arange(n))  # the deeper (descendants come later)
+    related = np.zeros((n, n), dtype=bool)
+    for i in range(n):
+        related[i, model.ancestors(i)] = True
+    related |= related.T
     C = np.einsum("nja,njkab,nkb->njk", S, Ic[:, m], Sd) + np.einsum(
         "nja,njkab,nkb->njk", S, Bc[:, m], S
     )
+    C *= related
     return C[0] if single else C

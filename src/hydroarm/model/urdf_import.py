@@ -1,10 +1,11 @@
 """URDF import (parsed with defusedxml: no entity expansion, no external references).
 
-hydroarm models serial chains: from the root link, each link may have at most one child
-subtree that contains a moving joint. Moving joints (revolute, continuous, prismatic) become
-the model's joints with their URDF frames (``origin`` + ``axis``), so the model's q is the
-URDF's q. Links joined by fixed joints are merged: into the preceding moving link (inertia
-and segments transformed), or, before the first moving joint, into the base transform (their
+Any tree: moving joints (revolute, continuous, prismatic) become the model's joints, depth
+first from the root link (parents before children; a link's branches in document order, the
+one holding the tool last), with their URDF frames (``origin`` + ``axis``), so the model's q is
+the URDF's q; each hangs from the moving link above it (the model's ``parent``). Links joined
+by fixed joints are merged: into the moving link above them (inertia and segments
+transformed), or, above the first moving joint of a branch, into that joint's placement (their
 mass belongs to the vehicle). After the last moving joint the tool frame is the link named by
 the ``<hydroarm><tool link=.../>`` extension, or else a massless leaf named ``tool``, ``tool0``,
 ``ee_link`` or ``end_effector``, or else the last link's frame.
@@ -264,66 +265,92 @@ def _build(root: Element, source: str) -> Model:
             "buoyancy_center": None if bc is None else list(_floats(bc, 3, "buoyancy_center")),
         }
 
-    # Walk the chain.
-    T_pending = np.eye(4)  # from the current moving link's frame (or the root) to here
-    current = roots[0]
+    tool_target = tool_name or next((n for n in TOOL_NAMES if n in links), None)
+
+    def holds(name: str, target: str | None) -> bool:
+        """Whether the link ``target`` is ``name`` or below it."""
+        stack = [name]
+        while stack:
+            here = stack.pop()
+            if here == target:
+                return True
+            stack += [j.find("child").get("link") for j in children[here]]
+        return False
+
+    # Walk the tree depth first, parents before children: each moving joint is a link of the
+    # model, hanging from the moving link above it (or the base); fixed links merge upwards.
     spec_links: list[dict] = []
-    acc: dict | None = None  # the moving link being assembled
+    parents: list[int] = []
+    accs: list[dict] = []
     payload: dict | None = None
-    tool_T = None
+    tool_T, tool_on, payload_on = None, -1, -1
     n_seg = 0
-    while True:
+    # (the joint into the link, from the moving link's frame (or the root) to its parent
+    # link's frame, the moving link's index or -1)
+    stack: list[tuple[Element | None, np.ndarray, int]] = [(None, np.eye(4), -1)]
+    while stack:
+        j, T_parent, k = stack.pop()
+        if j is None:
+            current, T_pending = roots[0], T_parent
+        else:
+            current = j.find("child").get("link")
+            T_j = T_parent @ _origin(j, f"joint {j.get('name')!r}")
+            if j.get("type") == "fixed":
+                T_pending = T_j
+                if k >= 0:
+                    _merge(accs[k], body_of(current), T_pending)
+            else:
+                spec_links.append(_joint_spec(j, T_j, ext_joints))
+                parents.append(k)
+                body = body_of(current)
+                accs.append(
+                    {
+                        "name": current,
+                        "mass": body["mass"],
+                        "com": body["com"],
+                        "I": body["I"],
+                        "segments": list(body["segments"]),
+                        "fixed_buoyancy": [],
+                        "buoyancy_volume": body["buoyancy_volume"],
+                        "buoyancy_center": body["buoyancy_center"],
+                    }
+                )
+                spec_links[-1]["_acc"] = accs[-1]
+                T_pending, k = np.eye(4), len(accs) - 1
         kids = children[current]
         moving_kids = [
-            j for j in kids if j.get("type") in MOVING or moving_below(j.find("child").get("link"))
+            c for c in kids if c.get("type") in MOVING or moving_below(c.find("child").get("link"))
         ]
-        if len(moving_kids) > 1:
-            raise InputError(
-                f"link {current!r} has {len(moving_kids)} branches with moving joints; "
-                "hydroarm models serial chains"
-            )
         # fixed leaves hanging here: merge them, or take them as tool/payload
-        for j in kids:
-            if j in moving_kids:
+        for c in kids:
+            if c in moving_kids:
                 continue
+            state: dict = {}
             _absorb_fixed(
-                j, T_pending, acc, links, children, body_of, tool_name, payload_name, state := {}
-            )
+                c, T_pending, accs[k] if k >= 0 else None, links, children, body_of, tool_name,
+                payload_name, state,
+            )  # fmt: skip
             if state.get("tool") is not None:
-                tool_T = state["tool"]
+                tool_T, tool_on = state["tool"], k
             if state.get("payload") is not None:
-                payload = state["payload"]
-        if not moving_kids:
-            break
-        j = moving_kids[0]
-        child = j.find("child").get("link")
-        T_j = T_pending @ _origin(j, f"joint {j.get('name')!r}")
-        if j.get("type") == "fixed":
-            T_pending = T_j
-            current = child
-            if acc is not None:
-                _merge(acc, body_of(child), T_pending)
-            continue
-        spec_links.append(_joint_spec(j, T_j, ext_joints))
-        body = body_of(child)
-        acc = {
-            "name": child,
-            "mass": body["mass"],
-            "com": body["com"],
-            "I": body["I"],
-            "segments": list(body["segments"]),
-            "fixed_buoyancy": [],
-            "buoyancy_volume": body["buoyancy_volume"],
-            "buoyancy_center": body["buoyancy_center"],
-        }
-        spec_links[-1]["_acc"] = acc
-        T_pending = np.eye(4)
-        current = child
+                payload, payload_on = state["payload"], k
+        # the branch that holds the tool last, so that the tool is on the model's last link
+        moving_kids.sort(key=lambda c: holds(c.find("child").get("link"), tool_target))
+        stack += [(c, T_pending, k) for c in reversed(moving_kids)]
+    if not spec_links:
+        raise InputError("no moving joint (revolute, continuous or prismatic)")
+    last = len(spec_links) - 1
+    for what, on in (("tool", tool_on if tool_T is not None else last), ("payload", payload_on)):
+        if on not in (-1, last) and not (what == "payload" and payload is None):
+            raise InputError(
+                f"the {what} hangs from link {spec_links[on]['_acc']['name']!r}; hydroarm puts "
+                f"the {what} on the last link of the tree ({accs[last]['name']!r})"
+            )
     if tool_T is None:
         tool_T = np.eye(4)
 
     out_links = []
-    for sl in spec_links:
+    for i, sl in enumerate(spec_links):
         a = sl.pop("_acc")
         n_seg += len(a["segments"])
         if n_seg > MAX_SEGMENTS:
@@ -339,6 +366,7 @@ def _build(root: Element, source: str) -> Model:
                 "inertia": inertia_dict(a["I"]),
                 "hydro": hydro,
                 "joint": sl,
+                "parent": "base" if parents[i] < 0 else accs[parents[i]]["name"],
             }
         )
     raw: dict = {
