@@ -275,3 +275,36 @@ def test_model_show_draws_the_tree(tree, tmp_path):
     assert [lk["parent"] for lk in data["links"]][:3] == ["base", "body", "left1"]
     r = CliRunner().invoke(cli, ["model", "show", "seed", "--json"])
     assert json.loads(r.output)["tree"] is False
+
+
+def test_tool_and_payload_on_named_links(tmp_path):
+    """``tool.link`` and ``payload.link`` fix them to any link: fk is that link's pose times the
+    tool placement, the payload's mass is merged into its link (Pinocchio's M from the export
+    agrees), and both survive the URDF round trip; an unknown link is named."""
+    from hydroarm.kinematics import link_poses
+
+    spec = branched_spec()
+    spec["tool"] = {"xyz": [0.2, 0.0, 0.05], "rpy": [0.0, 0.3, 0.0], "link": "left3"}
+    spec["payload"] = {"name": "can", "link": "right3", "mass": 0.7, "com": [0.1, 0.0, 0.0]}
+    model = build_model(spec, "test:tool-link")
+    assert (model.tool_index, model.payload_index) == (3, 6)
+    q = np.random.default_rng(2).uniform(-1, 1, model.dof)
+    np.testing.assert_allclose(
+        hydroarm.fk(model, q), link_poses(model, q)[3] @ model.tool, rtol=0, atol=1e-15
+    )
+    assert model.packed.mass[6] == pytest.approx(1.7) and model.packed.mass[-1] == 1.0
+    path = tmp_path / "tool.urdf"
+    hydroarm.export_urdf(model, path)
+    pm = pin.buildModelFromUrdf(str(path))
+    idx = _pin_index(model, pm)
+    M = pin.crba(pm, pm.createData(), _pin_q(model, pm, q))
+    M = np.triu(M) + np.triu(M, 1).T
+    np.testing.assert_allclose(hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], atol=1e-9)
+    again = hydroarm.load_model(path)  # the tool's branch now last (the import's order)
+    assert again.links[again.tool_index].name == "left3"
+    assert again.links[again.payload_index].name == "right3"
+    order = [[j.name for j in model.joints].index(j.name) for j in again.joints]
+    np.testing.assert_allclose(hydroarm.fk(again, q[order]), hydroarm.fk(model, q), atol=1e-12)
+    spec["tool"]["link"] = "fin"
+    with pytest.raises(ModelError, match="tool.link: no link named 'fin'"):
+        build_model(spec, "test:bad-tool")

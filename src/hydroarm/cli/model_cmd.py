@@ -177,6 +177,8 @@ def model_summary(model: Model) -> dict:
         "links": links,
         "base": _pose(model.base),
         "tool": _pose(model.tool),
+        "tool_link": model.links[model.tool_index].name,
+        "payload_link": None if model.payload is None else model.links[model.payload_index].name,
         "payload": None if model.payload is None else _body_summary(model.payload),
     }
 

@@ -64,5 +64,5 @@ def com_positions(model: Model, q) -> np.ndarray:
 def fk(model: Model, q) -> np.ndarray:
     """Tool pose in the base frame: (4, 4), or (N, 4, 4) for a batch (N, n)."""
     qb, single = as_configuration(model, q)
-    T = chain_frames(model, qb)[1][:, -1] @ model.packed.T_tool
+    T = chain_frames(model, qb)[1][:, model.tool_index] @ model.packed.T_tool
     return T[0] if single else T

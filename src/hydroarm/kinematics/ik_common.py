@@ -98,7 +98,7 @@ def task_error(model: Model, q: np.ndarray, p: np.ndarray, R: np.ndarray | None)
 
 def task_jacobian(model: Model, q: np.ndarray, pose: bool) -> np.ndarray:
     """Jacobian of the tool (N, 3, n) [v], or (N, 6, n) [v; ω], base frame, batch q (N, n)."""
-    J = jacobian(model, q, link=-1, point=model.tool[:3, 3])
+    J = jacobian(model, q, link=model.tool_index, point=model.tool[:3, 3])
     return np.concatenate([J[:, 3:], J[:, :3]], axis=1) if pose else J[:, 3:]
 
 

@@ -44,26 +44,28 @@ def reach_bound(model: Model, limits: bool = True) -> tuple[np.ndarray, float]:
     """(c, R): a point c (base frame) and a radius R (m) with |tool − c| ≤ R for every q
     within the limits (the sum of the link lengths; R = inf with an unbounded prismatic joint).
 
-    c is joint 1's frame origin at q1 = 0. Each segment between consecutive joint-frame
-    origins (and the last to the tool point) has a fixed length, or for a prismatic joint a
-    length that is largest at one end of its range.
+    c is the first joint's frame origin at q = 0. Along the joints that move the tool (on a
+    tree, the tool link's ancestors), each segment between consecutive joint-frame origins
+    (and the last to the tool point) has a fixed length, or for a prismatic joint a length
+    that is largest at one end of its range.
     """
     P = model.packed
     lo, hi = joint_bounds(model, limits)
-    n = model.dof
-    c = (P.T_base @ P.A[0])[:3, 3]
+    path = model.ancestors(model.tool_index)  # the joints that move the tool, root first
+    c = (P.T_base @ P.A[path[0]])[:3, 3]
     total = 0.0
-    if P.joint_type[0] == PRISMATIC:
-        total += max(abs(lo[0]), abs(hi[0]))  # inf if unbounded
-    for i in range(n):
-        # origin of joint i+1's frame (or the tool) seen from joint i's frame, as q_{i+1} moves
-        T = P.B[i] @ (P.A[i + 1] if i + 1 < n else P.T_tool)
+    if P.joint_type[path[0]] == PRISMATIC:
+        total += max(abs(lo[path[0]]), abs(hi[path[0]]))  # inf if unbounded
+    for k, i in enumerate(path):
+        # origin of the next joint's frame (or the tool) seen from joint i's frame, as it moves
+        j = path[k + 1] if k + 1 < len(path) else None
+        T = P.B[i] @ (P.T_tool if j is None else P.A[j])
         t = T[:3, 3]
-        if i + 1 < n and P.joint_type[i + 1] == PRISMATIC:
-            if not (np.isfinite(lo[i + 1]) and np.isfinite(hi[i + 1])):
+        if j is not None and P.joint_type[j] == PRISMATIC:
+            if not (np.isfinite(lo[j]) and np.isfinite(hi[j])):
                 return c, float("inf")
             r = T[:3, 2]
-            total += max(np.linalg.norm(t + lo[i + 1] * r), np.linalg.norm(t + hi[i + 1] * r))
+            total += max(np.linalg.norm(t + lo[j] * r), np.linalg.norm(t + hi[j] * r))
         else:
             total += float(np.linalg.norm(t))
     return c, float(total)

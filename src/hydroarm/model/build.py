@@ -101,6 +101,13 @@ def build_model(spec: ModelSpec | dict, source: str = "", base_dir: Path | None 
         joints.append(_joint(lk.joint, i))
         links.append(_body(lk, lk.name, f"links[{i}] ({lk.name!r})", base_dir, problems))
     parents = _parents(spec, problems)
+    index = {lk.name: i for i, lk in enumerate(spec.links)}
+    tool_link = _link_key(spec.tool.link, index, "tool.link", problems)
+    payload_link = (
+        -1
+        if spec.payload is None
+        else _link_key(spec.payload.link, index, "payload.link", problems)
+    )
     payload = None
     if spec.payload is not None:
         payload = _body(spec.payload, spec.payload.name, "payload", base_dir, problems)
@@ -116,7 +123,20 @@ def build_model(spec: ModelSpec | dict, source: str = "", base_dir: Path | None 
         payload=payload,
         source=source,
         parents=() if parents == list(range(-1, len(links) - 1)) else tuple(parents),
+        tool_link=tool_link,
+        payload_link=payload_link,
     )
+
+
+def _link_key(name: str | None, index: dict[str, int], key: str, problems: list[str]) -> int:
+    """The index of the link ``name`` (None: −1, the last link), with a problem naming
+    ``key`` if there is no such link."""
+    if name is None:
+        return -1
+    if name not in index:
+        problems.append(f"{key}: no link named {name!r}; links: {', '.join(index)}")
+        return -1
+    return index[name] if index[name] != len(index) - 1 else -1
 
 
 def _parents(spec: ModelSpec, problems: list[str]) -> list[int]:

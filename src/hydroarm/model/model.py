@@ -324,9 +324,18 @@ class Model(PickleByFields):
     source: str = ""
     #: λ(i), the parent link of each link (−1: the mounting frame); empty: a chain (i − 1)
     parents: tuple[int, ...] = ()
+    #: the links the tool frame and the payload are fixed to (−1: the last link)
+    tool_link: int = -1
+    payload_link: int = -1
     _derived: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        for key in ("tool_link", "payload_link"):
+            if not -1 <= getattr(self, key) < len(self.links):
+                raise InputError(
+                    f"model {self.name!r}: {key} {getattr(self, key)} is not a link index "
+                    f"(−1: the last link; {len(self.links)} links)"
+                )
         if self.parents:
             n = len(self.links)
             if len(self.parents) != n or any(
@@ -346,6 +355,16 @@ class Model(PickleByFields):
             if self.parents
             else tuple(range(-1, len(self.links) - 1))
         )
+
+    @property
+    def tool_index(self) -> int:
+        """The index of the link the tool frame is fixed to."""
+        return self.tool_link % len(self.links)
+
+    @property
+    def payload_index(self) -> int:
+        """The index of the link the payload (if any) is fixed to and merged into."""
+        return self.payload_link % len(self.links)
 
     def ancestors(self, link: int) -> list[int]:
         """The links from the root down to ``link`` (an index), itself included: the joints
@@ -410,9 +429,9 @@ class Model(PickleByFields):
         raise InputError(f"no link named {link!r}; links: {names}")
 
     def effective_body(self, i: int) -> tuple[float, np.ndarray, np.ndarray]:
-        """(mass, com, inertia about com) of link i, with the payload merged into the last."""
+        """(mass, com, inertia about com) of link i, with the payload merged into its link."""
         lk = self.links[i]
-        if i == self.dof - 1 and self.payload is not None:
+        if i == self.payload_index and self.payload is not None:
             p = self.payload
             return combine_inertias([(lk.mass, lk.com, lk.inertia), (p.mass, p.com, p.inertia)])
         return lk.mass, lk.com, lk.inertia
@@ -432,6 +451,7 @@ class Model(PickleByFields):
             and np.array_equal(self.tool, other.tool)
             and self.payload == other.payload
             and self.parent == other.parent
+            and (self.tool_index, self.payload_index) == (other.tool_index, other.payload_index)
         )
 
     __hash__ = None  # type: ignore[assignment]
@@ -454,7 +474,7 @@ def _pack(model: Model) -> PackedModel:
         inertias.append(Ic)
         Is.append(spatial_inertia(m, c, Ic))
         bodies = [model.links[i]]
-        if i == n - 1 and model.payload is not None:
+        if i == model.payload_index and model.payload is not None:
             bodies.append(model.payload)
         V = sum(b.volume for b in bodies)
         vols.append(V)
@@ -466,7 +486,7 @@ def _pack(model: Model) -> PackedModel:
     table_cd: list[float] = []
     for i in range(n):
         bodies = [model.links[i]]
-        if i == n - 1 and model.payload is not None:
+        if i == model.payload_index and model.payload is not None:
             bodies.append(model.payload)
         for b in bodies:
             for s in b.segments:

@@ -85,6 +85,12 @@ class Placement(StrictModel):
         return self.rpy if self.rpy is not None else (0.0, 0.0, 0.0)
 
 
+class ToolSpec(Placement):
+    """The tool frame: a placement in the frame of the link ``link`` (default: the last)."""
+
+    link: str | None = None
+
+
 class DH(StrictModel):
     """Denavit-Hartenberg parameters (standard, or modified/Craig: same keys).
 
@@ -362,9 +368,10 @@ class LinkSpec(BodySpec):
 
 
 class PayloadSpec(BodySpec):
-    """A payload rigidly fixed to the last link, given in the last link's frame."""
+    """A payload rigidly fixed to the link ``link`` (default: the last), in that link's frame."""
 
     name: str = "payload"
+    link: str | None = None
 
 
 class ModelSpec(StrictModel):
@@ -373,7 +380,7 @@ class ModelSpec(StrictModel):
     name: str = "model"
     description: str = ""
     base: Placement = Placement()
-    tool: Placement = Placement()
+    tool: ToolSpec = ToolSpec()
     links: Annotated[list[LinkSpec], Field(min_length=1, max_length=MAX_JOINTS)]
     payload: PayloadSpec | None = None
 

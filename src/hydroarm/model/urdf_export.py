@@ -5,8 +5,9 @@ so every exported joint turns or slides about its own z-axis, ``<axis xyz="0 0 1
 model's zero and sign. The model's link frame (for standard DH: DH frame i) sits at ``B_i`` in
 URDF link i; inertias, centres of mass and segments are mapped into URDF link frames with it.
 
-Root link ``base_link`` is the arm's base frame; the tool frame is a massless link ``tool``
-fixed to the last link; a payload is a link ``payload`` fixed to the last link.
+Root link ``base_link`` is the arm's base frame; each link's joint hangs from its parent
+link (a tree as a tree); the tool frame is a massless link ``tool`` fixed to the tool's link
+(``tool.link``, by default the last), a payload a link ``payload`` fixed to its link.
 
 Hydrodynamic data that URDF has no element for travels in a ``<hydroarm version="1">``
 extension element under ``<robot>`` (other URDF readers ignore it); the segments are also
@@ -160,8 +161,8 @@ def urdf_string(model: Model) -> str:
             gear_ratio=_num(jt.gear_ratio),
         )
         _extension_body(ext, link_name, lk, P.B[i])
-    parent, T_parent = model.links[-1].name, P.B[-1]  # tool and payload: on the last link
     if model.payload is not None:
+        parent, T_parent = model.links[model.payload_index].name, P.B[model.payload_index]
         pl = model.payload
         name = _free_name(model, pl.name)
         _add_body(robot, name, pl, np.eye(4))
@@ -171,6 +172,7 @@ def urdf_string(model: Model) -> str:
         SubElement(fixed, "child", link=name)
         _extension_body(ext, name, pl, np.eye(4))
         SubElement(ext, "payload", link=name)
+    parent, T_parent = model.links[model.tool_index].name, P.B[model.tool_index]
     tool = _free_name(model, "tool")
     SubElement(robot, "link", name=tool)
     fixed = SubElement(robot, "joint", name=f"{tool}_joint", type="fixed")

@@ -6,9 +6,10 @@ one holding the tool last), with their URDF frames (``origin`` + ``axis``), so t
 the URDF's q; each hangs from the moving link above it (the model's ``parent``). Links joined
 by fixed joints are merged: into the moving link above them (inertia and segments
 transformed), or, above the first moving joint of a branch, into that joint's placement (their
-mass belongs to the vehicle). After the last moving joint the tool frame is the link named by
-the ``<hydroarm><tool link=.../>`` extension, or else a massless leaf named ``tool``, ``tool0``,
-``ee_link`` or ``end_effector``, or else the last link's frame.
+mass belongs to the vehicle). The tool frame is the link named by the
+``<hydroarm><tool link=.../>`` extension, or else a massless leaf named ``tool``, ``tool0``,
+``ee_link`` or ``end_effector``, or else the last link's frame; the model's ``tool.link`` (and
+``payload.link``) is the moving link it hangs from.
 
 Hydrodynamic data come from the ``<hydroarm>`` extension element (see urdf_export); without
 it, every ``<collision>`` cylinder becomes a segment with C_a = 1, C_a,axial = 0, White drag.
@@ -340,12 +341,6 @@ def _build(root: Element, source: str) -> Model:
     if not spec_links:
         raise InputError("no moving joint (revolute, continuous or prismatic)")
     last = len(spec_links) - 1
-    for what, on in (("tool", tool_on if tool_T is not None else last), ("payload", payload_on)):
-        if on not in (-1, last) and not (what == "payload" and payload is None):
-            raise InputError(
-                f"the {what} hangs from link {spec_links[on]['_acc']['name']!r}; hydroarm puts "
-                f"the {what} on the last link of the tree ({accs[last]['name']!r})"
-            )
     if tool_T is None:
         tool_T = np.eye(4)
 
@@ -369,15 +364,15 @@ def _build(root: Element, source: str) -> Model:
                 "parent": "base" if parents[i] < 0 else accs[parents[i]]["name"],
             }
         )
-    raw: dict = {
-        "name": root.get("name") or Path(source).stem,
-        "links": out_links,
-        "tool": {"xyz": list(tool_T[:3, 3]), "rpy": list(matrix_to_rpy(tool_T[:3, :3]))},
-    }
+    tool: dict = {"xyz": list(tool_T[:3, 3]), "rpy": list(matrix_to_rpy(tool_T[:3, :3]))}
+    if tool_on not in (-1, last):
+        tool["link"] = accs[tool_on]["name"]
+    raw: dict = {"name": root.get("name") or Path(source).stem, "links": out_links, "tool": tool}
     if ext is not None and ext.get("description"):
         raw["description"] = ext.get("description")
     if payload is not None:
-        raw["payload"] = payload
+        on = {} if payload_on == last else {"link": accs[payload_on]["name"]}
+        raw["payload"] = {**payload, **on}
     spec = parse_spec(raw, source)
     return build_model(spec, source=source)
 
