@@ -31,10 +31,12 @@ from hydroarm.hydro.fluid_arrays import (
 )
 from hydroarm.hydro.stage_nb import T_BUOYANCY, fluid_inertia, fluid_stage
 from hydroarm.kinematics.fk import chain_frames
+from hydroarm.model.build import build_model
 from hydroarm.model.random import random_model
 from hydroarm.plant.api import base_array
 from hydroarm.plant.breakdown import breakdown_and_power, project
 from test_hydro_field import rod
+from test_trees import branched_spec
 
 SEED = hydroarm.load_model("seed")
 SEA = Environment.seawater()
@@ -63,6 +65,7 @@ MODELS = {
     "seed": SEED,
     "random 4": random_model(4, seed=3),
     "random 6, payload": random_model(6, seed=7, payload=True),
+    "tree": build_model(branched_spec(), "test:branched"),  # two arms and a tail on a body
 }
 MOVING = ConstantAcceleration(
     linear_acceleration=(0.2, 0.0, 0.05), angular_velocity=(0, 0, 0.3), linear_velocity=(0.1, 0, 0)
@@ -77,15 +80,15 @@ def kinematics(model, q, qd, B):
     _, T = chain_frames(model, q[None])
     T = T[0]
     R, p, v, g = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 6)), np.empty((n, 3))
-    vp, Tp = B[B_V0 : B_V0 + 6], np.eye(4)
     for i in range(n):
+        lam = model.parent[i]
+        vp, Tp = (B[B_V0 : B_V0 + 6], np.eye(4)) if lam < 0 else (v[lam], T[lam])
         Tr = np.linalg.solve(Tp, T[i])
         R[i], p[i] = Tr[:3, :3], Tr[:3, 3]
         w, u = vp[:3], vp[3:] + np.cross(vp[:3], p[i])
         S = motion_subspace(int(P.joint_type[i]), P.B[i])
         v[i] = np.concatenate([R[i].T @ w, R[i].T @ u]) + S * qd[i]
         g[i] = T[i][:3, :3].T @ B[B_G : B_G + 3]
-        vp, Tp = v[i], T[i]
     return T, R, p, v, g
 
 
@@ -98,7 +101,7 @@ def run_stage(model, env, q, qd, base=None, t=0.4, terms=True):
     fl = fluid_model(FB)  # views into FB: REMAX read after the stage wrote it
     fext, Iadd = np.zeros((n, 6)), np.full((n, 6, 6), np.nan)
     FT, FP = np.zeros((n, NTERMS, 6)), np.zeros((n, NPOWER))
-    parent = np.arange(n, dtype=float) - 1.0
+    parent = np.asarray(model.parent, dtype=float)
     varying = fluid_stage(FB, parent, B, R, p, v, g, fext, Iadd, terms, FT, FP, field_switch(FB))
     Tw = np.empty_like(T)
     Pv = np.eye(4)
