@@ -308,3 +308,37 @@ def test_tool_and_payload_on_named_links(tmp_path):
     spec["tool"]["link"] = "fin"
     with pytest.raises(ModelError, match="tool.link: no link named 'fin'"):
         build_model(spec, "test:bad-tool")
+
+
+@pytest.mark.parametrize("n, seed", [(8, 1), (15, 2), (15, 3)])
+def test_random_trees_match_pinocchio(n, seed, tmp_path):
+    """Random trees (random parents, mdh and origin joints, a fifth of them prismatic): M,
+    RNEA and ABA equal Pinocchio's from the exported URDF to 1e-9."""
+    from hydroarm.model.random import random_model
+
+    model = random_model(n, seed=seed, tree=True)
+    assert not model.is_chain
+    path = tmp_path / "random_tree.urdf"
+    hydroarm.export_urdf(model, path)
+    pm = pin.buildModelFromUrdf(str(path))
+    pd = pm.createData()
+    idx = _pin_index(model, pm)
+    rng = np.random.default_rng(seed)
+    q, qd, qdd = rng.uniform(-0.4, 0.4, (3, n))
+    qp, vp, ap = _pin_q(model, pm, q), np.empty(pm.nv), np.empty(pm.nv)
+    vp[idx], ap[idx] = qd, qdd
+    M = pin.crba(pm, pd, qp)
+    M = np.triu(M) + np.triu(M, 1).T
+    np.testing.assert_allclose(hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], atol=1e-9)
+    tau = pin.rnea(pm, pd, qp, vp, ap)[idx]
+    np.testing.assert_allclose(
+        hydroarm.inverse_dynamics(model, q, qd, qdd, friction=False), tau, rtol=0, atol=1e-9
+    )
+    taup = np.zeros(pm.nv)
+    taup[idx] = tau
+    np.testing.assert_allclose(
+        hydroarm.forward_dynamics(model, q, qd, tau, friction=False),
+        pin.aba(pm, pd, qp, vp, taup)[idx],
+        rtol=0,
+        atol=1e-9,
+    )

@@ -26,18 +26,25 @@ def random_model_dict(
     prismatic: float = 0.2,
     payload: bool = False,
     armature: bool = False,
+    tree: bool = False,
 ) -> dict:
     """The raw (TOML-like) dict of a random n-joint arm.
 
     ``convention``: "dh", "mdh", "origin" or "mixed" (a random one per joint); ``prismatic``:
     probability that a joint is prismatic; every link has a random mass (0.2-3 kg), CoM,
     inertia and one cylinder segment; ``payload`` adds a random payload; ``armature`` gives
-    the joints random rotor inertias and gear ratios.
+    the joints random rotor inertias and gear ratios. ``tree``: every link hangs from a random
+    earlier link or the base (the first from the base; the parents from a stream of their own,
+    so the links are those of the chain with the same seed), and "dh" joints become "mdh" (a
+    dh joint may not be one of several siblings).
     """
     rng = np.random.default_rng(seed)
+    parents = np.random.default_rng([seed, 18]).integers(-1, np.arange(n), n)  # λ(i) < i
     links = []
     for i in range(n):
         conv = convention if convention != "mixed" else rng.choice(["dh", "mdh", "origin"])
+        if tree and conv == "dh":
+            conv = "mdh"
         jtype = "prismatic" if rng.random() < prismatic else "revolute"
         joint: dict = {"name": f"j{i + 1}", "type": jtype}
         if conv in ("dh", "mdh"):
@@ -87,6 +94,8 @@ def random_model_dict(
                 "joint": joint,
             }
         )
+        if tree:
+            links[-1]["parent"] = "base" if parents[i] < 0 else f"link{parents[i] + 1}"
     raw: dict = {
         "name": f"random{n}_{seed}",
         "links": links,
