@@ -342,3 +342,55 @@ def test_random_trees_match_pinocchio(n, seed, tmp_path):
         rtol=0,
         atol=1e-9,
     )
+
+
+FINGERS = """
+  <link name="finger_a"><inertial><origin xyz="0.03 0 0"/><mass value="0.08"/>
+    <inertia ixx="1e-5" iyy="4e-5" izz="4e-5" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="finger_b"><inertial><origin xyz="0.03 0 0"/><mass value="0.08"/>
+    <inertia ixx="1e-5" iyy="4e-5" izz="4e-5" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="grip_a" type="revolute"><parent link="forearm"/><child link="finger_a"/>
+    <origin xyz="0.02 0.015 0" rpy="0 0 0.2"/><axis xyz="0 0 1"/>
+    <limit lower="-0.5" upper="0.5" effort="2" velocity="1"/></joint>
+  <joint name="grip_b" type="prismatic"><parent link="forearm"/><child link="finger_b"/>
+    <origin xyz="0.02 -0.015 0" rpy="0 0 -0.2"/><axis xyz="0 1 0"/>
+    <limit lower="-0.02" upper="0.02" effort="2" velocity="0.1"/></joint>
+</robot>"""
+
+
+def test_seed_arm_with_a_two_finger_gripper_matches_pinocchio(tmp_path):
+    """The seed arm's URDF with two fingers on the forearm: a tree of five joints, the tool
+    kept on the forearm; M, RNEA and ABA equal Pinocchio's in vacuum to 1e-9."""
+    seed = tmp_path / "seed.urdf"
+    hydroarm.export_urdf("seed", seed)
+    path = tmp_path / "seed_gripper.urdf"
+    path.write_text(seed.read_text(encoding="utf-8").replace("</robot>", FINGERS))
+    model = hydroarm.load_model(path)
+    assert model.parent == (-1, 0, 1, 2, 2)
+    assert model.links[model.tool_index].name == "forearm"
+    arm = hydroarm.load_model("seed")
+    q = np.array([0.3, -0.7, 0.5, 0.1, 0.01])
+    np.testing.assert_allclose(hydroarm.fk(model, q), hydroarm.fk(arm, q[:3]), atol=1e-12)
+    pm = pin.buildModelFromUrdf(str(path))
+    pd = pm.createData()
+    idx = _pin_index(model, pm)
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        q, qd, qdd = rng.uniform(-0.4, 0.4, (3, model.dof)) * [1, 1, 1, 1, 0.05]
+        qp, vp, ap = _pin_q(model, pm, q), np.empty(pm.nv), np.empty(pm.nv)
+        vp[idx], ap[idx] = qd, qdd
+        M = pin.crba(pm, pd, qp)
+        M = np.triu(M) + np.triu(M, 1).T
+        np.testing.assert_allclose(hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], atol=1e-9)
+        tau = pin.rnea(pm, pd, qp, vp, ap)[idx]
+        np.testing.assert_allclose(
+            hydroarm.inverse_dynamics(model, q, qd, qdd, friction=False), tau, rtol=0, atol=1e-9
+        )
+        taup = np.zeros(pm.nv)
+        taup[idx] = tau
+        np.testing.assert_allclose(
+            hydroarm.forward_dynamics(model, q, qd, tau, friction=False),
+            pin.aba(pm, pd, qp, vp, taup)[idx],
+            rtol=0,
+            atol=1e-9,
+        )
