@@ -72,6 +72,31 @@ def _pin_q(model, pm, q):
     return qp
 
 
+def _assert_dynamics_match_pinocchio(model, pm, q, qd, qdd, atol=1e-9):
+    """M, RNEA and ABA of ``model`` at (q, q̇, q̈) equal Pinocchio's (joints matched by name;
+    vacuum with standard gravity, no joint friction) to ``atol``."""
+    pd = pm.createData()
+    idx = _pin_index(model, pm)
+    qp, vp, ap = _pin_q(model, pm, q), np.zeros(pm.nv), np.zeros(pm.nv)
+    vp[idx], ap[idx] = qd, qdd
+    M = pin.crba(pm, pd, qp)
+    M = np.triu(M) + np.triu(M, 1).T
+    np.testing.assert_allclose(hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], rtol=0,
+                               atol=atol)  # fmt: skip
+    tau = pin.rnea(pm, pd, qp, vp, ap)[idx]
+    np.testing.assert_allclose(
+        hydroarm.inverse_dynamics(model, q, qd, qdd, friction=False), tau, rtol=0, atol=atol
+    )
+    taup = np.zeros(pm.nv)
+    taup[idx] = tau
+    np.testing.assert_allclose(
+        hydroarm.forward_dynamics(model, q, qd, tau, friction=False),
+        pin.aba(pm, pd, qp, vp, taup)[idx],
+        rtol=0,
+        atol=atol,
+    )
+
+
 def test_parent_key_builds_the_tree():
     model = build_model(branched_spec(), "test:branched")
     assert model.parent == (-1, 0, 1, 2, 0, 4, 5, 0, 7)
@@ -89,26 +114,9 @@ def test_tree_matches_pinocchio_in_vacuum(tree):
     rng = np.random.default_rng(3)
     for _ in range(5):
         q, qd, qdd = rng.uniform(-1.5, 1.5, (3, model.dof))
-        qp, vp, ap = _pin_q(model, pm, q), np.empty(pm.nv), np.empty(pm.nv)
-        vp[idx], ap[idx] = qd, qdd
-        M = pin.crba(pm, pd, qp)
-        M = np.triu(M) + np.triu(M, 1).T
-        np.testing.assert_allclose(
-            hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], rtol=0, atol=1e-9
-        )
-        tau = pin.rnea(pm, pd, qp, vp, ap)[idx]
-        np.testing.assert_allclose(
-            hydroarm.inverse_dynamics(model, q, qd, qdd, friction=False), tau, rtol=0, atol=1e-9
-        )
-        taup = np.empty(pm.nv)
-        taup[idx] = tau
-        np.testing.assert_allclose(
-            hydroarm.forward_dynamics(model, q, qd, tau, friction=False),
-            pin.aba(pm, pd, qp, vp, taup)[idx],
-            rtol=0,
-            atol=1e-9,
-        )
+        _assert_dynamics_match_pinocchio(model, pm, q, qd, qdd)
         # the exported URDF link i is our joint frame i (hydroarm.model.urdf_export)
+        qp = _pin_q(model, pm, q)
         pin.framesForwardKinematics(pm, pd, qp)
         F = joint_frames(model, q)
         for i, lk in enumerate(model.links):
@@ -196,30 +204,10 @@ def test_urdf_tree_import_matches_pinocchio(tmp_path):
     assert [lk.name for lk in model.links] == ["arm", "left", "right"]
     assert model.parent == (-1, 0, 0)
     pm = pin.buildModelFromUrdf(str(path))
-    pd = pm.createData()
-    idx = _pin_index(model, pm)
     rng = np.random.default_rng(8)
     for _ in range(5):
         q, qd, qdd = rng.uniform(-0.5, 0.5, (3, model.dof))
-        qp, vp, ap = _pin_q(model, pm, q), np.empty(pm.nv), np.empty(pm.nv)
-        vp[idx], ap[idx] = qd, qdd
-        M = pin.crba(pm, pd, qp)
-        M = np.triu(M) + np.triu(M, 1).T
-        np.testing.assert_allclose(
-            hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], rtol=0, atol=1e-9
-        )
-        tau = pin.rnea(pm, pd, qp, vp, ap)[idx]
-        np.testing.assert_allclose(
-            hydroarm.inverse_dynamics(model, q, qd, qdd, friction=False), tau, rtol=0, atol=1e-9
-        )
-        taup = np.zeros(pm.nv)
-        taup[idx] = tau
-        np.testing.assert_allclose(
-            hydroarm.forward_dynamics(model, q, qd, tau, friction=False),
-            pin.aba(pm, pd, qp, vp, taup)[idx],
-            rtol=0,
-            atol=1e-9,
-        )
+        _assert_dynamics_match_pinocchio(model, pm, q, qd, qdd)
 
 
 def test_tree_survives_the_urdf_round_trip(tree, tmp_path):
@@ -321,27 +309,9 @@ def test_random_trees_match_pinocchio(n, seed, tmp_path):
     path = tmp_path / "random_tree.urdf"
     hydroarm.export_urdf(model, path)
     pm = pin.buildModelFromUrdf(str(path))
-    pd = pm.createData()
-    idx = _pin_index(model, pm)
     rng = np.random.default_rng(seed)
     q, qd, qdd = rng.uniform(-0.4, 0.4, (3, n))
-    qp, vp, ap = _pin_q(model, pm, q), np.empty(pm.nv), np.empty(pm.nv)
-    vp[idx], ap[idx] = qd, qdd
-    M = pin.crba(pm, pd, qp)
-    M = np.triu(M) + np.triu(M, 1).T
-    np.testing.assert_allclose(hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], atol=1e-9)
-    tau = pin.rnea(pm, pd, qp, vp, ap)[idx]
-    np.testing.assert_allclose(
-        hydroarm.inverse_dynamics(model, q, qd, qdd, friction=False), tau, rtol=0, atol=1e-9
-    )
-    taup = np.zeros(pm.nv)
-    taup[idx] = tau
-    np.testing.assert_allclose(
-        hydroarm.forward_dynamics(model, q, qd, tau, friction=False),
-        pin.aba(pm, pd, qp, vp, taup)[idx],
-        rtol=0,
-        atol=1e-9,
-    )
+    _assert_dynamics_match_pinocchio(model, pm, q, qd, qdd)
 
 
 FINGERS = """
@@ -372,25 +342,7 @@ def test_seed_arm_with_a_two_finger_gripper_matches_pinocchio(tmp_path):
     q = np.array([0.3, -0.7, 0.5, 0.1, 0.01])
     np.testing.assert_allclose(hydroarm.fk(model, q), hydroarm.fk(arm, q[:3]), atol=1e-12)
     pm = pin.buildModelFromUrdf(str(path))
-    pd = pm.createData()
-    idx = _pin_index(model, pm)
     rng = np.random.default_rng(4)
     for _ in range(3):
         q, qd, qdd = rng.uniform(-0.4, 0.4, (3, model.dof)) * [1, 1, 1, 1, 0.05]
-        qp, vp, ap = _pin_q(model, pm, q), np.empty(pm.nv), np.empty(pm.nv)
-        vp[idx], ap[idx] = qd, qdd
-        M = pin.crba(pm, pd, qp)
-        M = np.triu(M) + np.triu(M, 1).T
-        np.testing.assert_allclose(hydroarm.mass_matrix(model, q), M[np.ix_(idx, idx)], atol=1e-9)
-        tau = pin.rnea(pm, pd, qp, vp, ap)[idx]
-        np.testing.assert_allclose(
-            hydroarm.inverse_dynamics(model, q, qd, qdd, friction=False), tau, rtol=0, atol=1e-9
-        )
-        taup = np.zeros(pm.nv)
-        taup[idx] = tau
-        np.testing.assert_allclose(
-            hydroarm.forward_dynamics(model, q, qd, tau, friction=False),
-            pin.aba(pm, pd, qp, vp, taup)[idx],
-            rtol=0,
-            atol=1e-9,
-        )
+        _assert_dynamics_match_pinocchio(model, pm, q, qd, qdd)
