@@ -346,3 +346,27 @@ def test_seed_arm_with_a_two_finger_gripper_matches_pinocchio(tmp_path):
     for _ in range(3):
         q, qd, qdd = rng.uniform(-0.4, 0.4, (3, model.dof)) * [1, 1, 1, 1, 0.05]
         _assert_dynamics_match_pinocchio(model, pm, q, qd, qdd)
+
+
+def test_simulate_runs_on_a_tree(tmp_path):
+    """The stepping loop on the gripper tree in seawater: PD + gravity and buoyancy
+    compensation from an offset start settles on the held pose, and the held torque there is
+    the tree's G(q) in seawater (gravity_torque)."""
+    from hydroarm.sim.simulate import simulate
+
+    seed = tmp_path / "seed.urdf"
+    hydroarm.export_urdf("seed", seed)
+    path = tmp_path / "seed_gripper.urdf"
+    path.write_text(seed.read_text(encoding="utf-8").replace("</robot>", FINGERS))
+    hold = [0.5, -1.0, 0.3, 0.1, 0.01]
+    sc = hydroarm.load_scenario(
+        "seed",
+        [f"model={str(path)!r}", f"trajectory={{type='hold', q={hold}}}",
+         "controller.kp=[50,150,80,5,50]", "controller.kd=[4,20,10,0.2,2]", "duration=3",
+         "initial.q=[0.6,-0.9,0.4,0.0,0.0]"],
+    )  # fmt: skip
+    r = simulate(sc)
+    assert r.complete and r.n == 5
+    np.testing.assert_allclose(r.q[-1], hold, rtol=0, atol=1e-5)
+    G = hydroarm.gravity_torque(sc.model, r.q[-1], env=sc.environment)
+    np.testing.assert_allclose(r.tau[-1], G, rtol=0, atol=1e-3)
