@@ -370,3 +370,17 @@ def test_compile_leaves_compiles_the_signatures_the_run_uses():
     assert waves_before == waves_after, report
     assert waves_after["fluid_stage"] == 2 and waves_after["aba_passes"] == 1, report
     assert waves_after["forward_state"] == 2, report  # field None and np.True_
+
+
+def test_run_in_parallel_takes_columns_of_different_lengths(tmp_path):
+    """A column with fewer phases than the others holds nobody up: the forked column's later
+    jobs run at once after this process's only one (no wait for phases it does not have,
+    though this process is still alive, joining)."""
+    import time
+
+    out = tmp_path / "third"
+    t0 = time.monotonic()
+    first_run.run_in_parallel(
+        [[lambda: None], [lambda: None, lambda: None, lambda: out.write_text("ran")]]
+    )
+    assert out.read_text() == "ran" and time.monotonic() - t0 < 30.0

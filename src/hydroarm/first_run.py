@@ -250,6 +250,8 @@ def run_in_parallel(columns: list[list[Callable[[], None]]]) -> None:
                 while c != me and k + 1 < len(columns[me]) and not done[c][k].wait(0.2):
                     if not alive(c):
                         break
+        for event in done[me]:  # a shorter column: the others need not wait for its phases
+            event.set()
 
     with cache_writes_locked(marker_path().with_name("hydroarm-kernels.lock")):
         deadline = time.monotonic() + WAIT_LIMIT
