@@ -17,15 +17,17 @@ import numpy as np
 
 from hydroarm.base_row import B_A0, B_G, B_SPATIAL_LEN, B_V0, B_VEC_LEN
 from hydroarm.jit import kernel
+from hydroarm.joints import PRISMATIC
 from hydroarm.spatial_nb import crm_mul, motion_to_child, rotate_to_child
 
 
 @kernel
 def joint_transform(jtype, RA, pA, RB, pB, q_i, R, p):
     """(R, p) of ^{λ(i)}T_i(q_i) = (RA, pA) · J(q_i) · (RB, pB), link i's fields of the
-    ArmModel (jtype a float code; RA, RB (3, 3), pA, pB (3,)): J a rotation by q_i about z
-    (revolute, jtype 0) or a translation by q_i along z (prismatic)."""
-    if jtype != 0.0:
+    ArmModel (jtype a hydroarm.joints code, float-coded; RA, RB (3, 3), pA, pB (3,)): J of a
+    1-DOF joint, the compiled twin of joints.joint_motion (tests/test_joints.py): a translation
+    by q_i along z (PRISMATIC), else a rotation by q_i about z (REVOLUTE)."""
+    if jtype == PRISMATIC:
         c, s, dz = 1.0, 0.0, q_i
     else:
         c, s, dz = np.cos(q_i), np.sin(q_i), 0.0
