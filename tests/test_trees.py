@@ -370,3 +370,26 @@ def test_simulate_runs_on_a_tree(tmp_path):
     np.testing.assert_allclose(r.q[-1], hold, rtol=0, atol=1e-5)
     G = hydroarm.gravity_torque(sc.model, r.q[-1], env=sc.environment)
     np.testing.assert_allclose(r.tau[-1], G, rtol=0, atol=1e-3)
+
+
+def test_details_on_a_tree(tree):
+    """inverse_dynamics_details on trees (one root; two roots, the tail on the base): each
+    link's CoM where FK puts it, and at rest in vacuum the vehicle carries the whole tree's
+    weight through its root links, f = m g and n = c × m g about its origin (c the CoM)."""
+    from hydroarm.kinematics import com_positions
+
+    spec = branched_spec()
+    spec["links"][7]["parent"] = "base"
+    two_roots = build_model(spec, "test:two-roots")
+    assert [i for i, p in enumerate(two_roots.parent) if p < 0] == [0, 7]
+    for model in (tree[0], two_roots):
+        q = np.random.default_rng(6).uniform(-1, 1, model.dof)
+        z = np.zeros(model.dof)
+        d = hydroarm.inverse_dynamics_details(model, q, z, z, friction=False)
+        c = com_positions(model, q)
+        np.testing.assert_allclose(d.com_position, c, rtol=0, atol=1e-12)
+        m = model.packed.mass
+        weight = m.sum() * np.array([0.0, 0.0, -9.81])
+        c_all = (m[:, None] * c).sum(axis=0) / m.sum()
+        np.testing.assert_allclose(d.base_wrench[3:], weight, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(d.base_wrench[:3], np.cross(c_all, weight), rtol=0, atol=1e-9)

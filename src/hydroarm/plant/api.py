@@ -396,14 +396,15 @@ class InverseDynamicsDetails:
     (leading axis N when batched).
 
     - ``tau`` (n,): joint torques (N·m / N), friction included if asked;
-    - ``joint_wrench`` (n, 6): the wrench [n; f] that link i-1 (the vehicle for i = 1) exerts
-      on link i through joint i, in link i's coordinates about its origin;
+    - ``joint_wrench`` (n, 6): the wrench [n; f] that link i's parent λ(i) (the vehicle for a
+      root link) exerts on link i through joint i, in link i's coordinates about its origin;
     - ``joint_wrench_world`` (n, 6): the same in world axes, about the joint-i frame's origin;
     - ``link_velocity``, ``link_acceleration`` (n, 6): spatial, link coordinates;
     - ``com_position``, ``com_velocity``, ``com_acceleration`` (n, 3): each link's centre of
       mass in the world frame (m, m/s, m/s², classical acceleration);
-    - ``base_wrench`` (6,): the wrench [n; f] the arm exerts on the vehicle, in vehicle
-      coordinates about the vehicle origin; ``base_wrench_world`` (6,): world axes, same point.
+    - ``base_wrench`` (6,): the wrench [n; f] the arm exerts on the vehicle (through every
+      root link), in vehicle coordinates about the vehicle origin; ``base_wrench_world``
+      (6,): world axes, same point.
     """
 
     tau: np.ndarray
@@ -461,10 +462,8 @@ def inverse_dynamics_details(
     Tl = np.zeros((N, n, 4, 4))
     Tl[..., :3, :3], Tl[..., :3, 3], Tl[..., 3, 3] = Rs, ps, 1.0
     T = np.empty((N, n, 4, 4))
-    prev = pose
-    for i in range(n):
-        T[:, i] = prev @ Tl[:, i]
-        prev = T[:, i]
+    for i, lam in enumerate(model.parent):  # parents come first
+        T[:, i] = (pose if lam < 0 else T[:, lam]) @ Tl[:, i]
     Rw = T[..., :3, :3]
     c_link = P.com
     w_l, v_l = V[..., :3], V[..., 3:]
@@ -487,9 +486,13 @@ def inverse_dynamics_details(
     out["joint_wrench_world"] = np.concatenate(
         [np.einsum("tnij,tnj->tni", Rw, n_j), np.einsum("tnij,tnj->tni", Rw, Wf)], axis=-1
     )
-    # the vehicle feels minus what it exerts on link 1, moved to the vehicle origin
-    f_v = np.einsum("tij,tj->ti", Rs[:, 0], Wf[:, 0])
-    n_v = np.einsum("tij,tj->ti", Rs[:, 0], Wn[:, 0]) + np.cross(ps[:, 0], f_v)
+    # the vehicle feels minus what it exerts on the root links (link 1 of a chain), each moved
+    # to the vehicle origin
+    roots = [i for i, lam in enumerate(model.parent) if lam < 0]
+    f_v = np.einsum("trij,trj->ti", Rs[:, roots], Wf[:, roots])
+    n_v = np.einsum("trij,trj->ti", Rs[:, roots], Wn[:, roots]) + np.cross(
+        ps[:, roots], np.einsum("trij,trj->tri", Rs[:, roots], Wf[:, roots])
+    ).sum(axis=1)
     bw = -np.concatenate([n_v, f_v], axis=-1)
     out["base_wrench"] = bw
     Rv = pose[:, :3, :3]
