@@ -18,7 +18,7 @@ from fluid_reference import TERMS, fluid_terms
 from hydroarm import Environment
 from hydroarm.base_motion import ConstantAcceleration, as_base_motion
 from hydroarm.base_row import B_G, B_PV, B_RV, B_V0, BASE_LEN
-from hydroarm.dynamics.arrays import motion_subspace
+from hydroarm.dynamics.arrays import link_motion_subspace
 from hydroarm.hydro.added_mass import added_mass_matrices
 from hydroarm.hydro.fluid_arrays import (
     NO_FLUID,
@@ -86,7 +86,7 @@ def kinematics(model, q, qd, B):
         Tr = np.linalg.solve(Tp, T[i])
         R[i], p[i] = Tr[:3, :3], Tr[:3, 3]
         w, u = vp[:3], vp[3:] + np.cross(vp[:3], p[i])
-        S = motion_subspace(int(P.joint_type[i]), P.B[i])
+        S = link_motion_subspace(int(P.joint_type[i]), P.B[i])
         v[i] = np.concatenate([R[i].T @ w, R[i].T @ u]) + S * qd[i]
         g[i] = T[i][:3, :3].T @ B[B_G : B_G + 3]
     return T, R, p, v, g
@@ -243,7 +243,7 @@ ROD = rod(
     buoyancy_volume=V_FACTOR * math.pi * D**2 / 4 * L,
     buoyancy_center=(np.array([L / 2, 0.0, 0.0]) + OFFSET).tolist(),
 )  # fmt: skip
-S_ROD = motion_subspace(int(ROD.packed.joint_type[0]), ROD.packed.B[0])
+S_ROD = link_motion_subspace(int(ROD.packed.joint_type[0]), ROD.packed.B[0])
 
 
 def _rod_buoyancy_reference(q: float, surface_z: float, strips: int = 200_000) -> float:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import hydroarm
-from hydroarm.dynamics.arrays import motion_subspace
+from hydroarm.dynamics.arrays import link_motion_subspace
 from hydroarm.plant.api import base_array, fluid_arrays
 from hydroarm.plant.compiled import rnea_batch, rnea_details_batch, wet_added_mass_batch
 
@@ -51,7 +51,7 @@ def test_details_are_the_pass_of_tau(name):
     np.testing.assert_array_equal(out[0], tau)
     # on a fixed base the root link's twist is S_0 q̇_0 and its acceleration S_0 q̈_0 + 0
     P = SEED.packed
-    S0 = motion_subspace(int(P.joint_type[0]), P.B[0])
+    S0 = link_motion_subspace(int(P.joint_type[0]), P.B[0])
     np.testing.assert_allclose(V[:, 0], QD[:, :1] * S0, rtol=0, atol=1e-15)
     np.testing.assert_allclose(A[:, 0], QDD[:, :1] * S0, rtol=0, atol=1e-15)
 

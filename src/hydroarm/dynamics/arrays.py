@@ -242,7 +242,7 @@ def arm_data(WS, n):
     return ArmData(R, p, v, a, c, g, f, fext, Iadd, IC, IA, pA, U, D, u, x6, y6, X66, Y66, Z66)
 
 
-def motion_subspace(joint_type: int, B: np.ndarray) -> np.ndarray:
+def link_motion_subspace(joint_type: int, B: np.ndarray) -> np.ndarray:
     """S (6,) of a 1-DOF joint in its link's coordinates: the joint's own S (hydroarm.joints,
     [ω; v] in the joint frame J) carried into the link frame L, which B = ^J T_L places:
     a = R_Bᵀ s_ω, and the linear part at L's origin R_Bᵀ s_v + c × a with c = −R_Bᵀ p_B the
@@ -282,7 +282,7 @@ def _pack_arm(model: Model, I_extra: np.ndarray | None) -> np.ndarray:
         m.pA[i] = A[:3, 3]
         m.RB[i] = B[:3, :3]
         m.pB[i] = B[:3, 3]
-        m.S[i] = motion_subspace(int(P.joint_type[i]), B)
+        m.S[i] = link_motion_subspace(int(P.joint_type[i]), B)
     m.I[:] = P.I_spatial if I_extra is None else P.I_spatial + I_extra
     m.mass[:] = P.mass
     m.com[:] = P.com
@@ -320,6 +320,6 @@ __all__ = [
     "arm_model",
     "arm_model_numpy",
     "arm_model_size",
-    "motion_subspace",
+    "link_motion_subspace",
     "pack_arm",
 ]

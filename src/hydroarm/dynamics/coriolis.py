@@ -133,11 +133,7 @@ def coriolis_matrix_rigid(model: Model, q, qd, I_spatial: np.ndarray | None = No
     Sd = (crm @ S[..., None])[..., 0]  # Ṡ_k = V_k × S_k
     IV = (I @ V[..., None])[..., 0]
     B = 0.5 * (-np.swapaxes(crm, -1, -2) @ I - I @ crm + _crf_bar(IV))
-    Ic, Bc = I.copy(), B.copy()  # composites: subtree sums, children (after parents) first
-    for i, lam in reversed(list(enumerate(model.parent))):
-        if lam >= 0:
-            Ic[:, lam] += Ic[:, i]
-            Bc[:, lam] += Bc[:, i]
+    Ic, Bc = model.subtree_sums(I), model.subtree_sums(B)  # composite inertias
     n = model.dof
     m = np.maximum.outer(np.arange(n), np.arange(n))  # the deeper (descendants come later)
     related = np.zeros((n, n), dtype=bool)

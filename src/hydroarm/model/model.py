@@ -346,7 +346,7 @@ class Model(PickleByFields):
                     f"index before it (−1: the mounting frame), got {list(self.parents)}"
                 )
 
-    @property
+    @cached_property
     def parent(self) -> tuple[int, ...]:
         """λ(i) for every link i: its parent link's index, −1 for the mounting frame (a chain:
         i − 1)."""
@@ -375,6 +375,16 @@ class Model(PickleByFields):
             path.append(i)
             i = parent[i]
         return path[::-1]
+
+    def subtree_sums(self, X: np.ndarray) -> np.ndarray:
+        """A copy of X (N, n, …) whose entry i (axis 1) is the sum of the entries of link i's
+        subtree (i and every link below it): the composites of RNEA's backward pass."""
+        out = np.array(X, dtype=float)
+        for i in range(len(self.links) - 1, -1, -1):  # children (after their parents) first
+            lam = self.parent[i]
+            if lam >= 0:
+                out[:, lam] += out[:, i]
+        return out
 
     @property
     def is_chain(self) -> bool:

@@ -338,8 +338,6 @@ def _build(root: Element, source: str) -> Model:
         # the branch that holds the tool last, so that the tool is on the model's last link
         moving_kids.sort(key=lambda c: holds(c.find("child").get("link"), tool_target))
         stack += [(c, T_pending, k) for c in reversed(moving_kids)]
-    if not spec_links:
-        raise InputError("no moving joint (revolute, continuous or prismatic)")
     last = len(spec_links) - 1
     if tool_T is None:
         tool_T = np.eye(4)

@@ -102,11 +102,7 @@ def project(model: Model, F: np.ndarray, T: np.ndarray, f: np.ndarray) -> np.nda
     R, p = T[..., :3, :3], T[..., :3, 3]
     F0 = np.einsum("tnij,tnj->tni", R, f[..., 3:])
     N0 = np.einsum("tnij,tnj->tni", R, f[..., :3]) + np.cross(p, F0)
-    Fc, Nc = F0.copy(), N0.copy()  # subtree sums, children (after their parents) first
-    for i, lam in reversed(list(enumerate(model.parent))):
-        if lam >= 0:
-            Fc[:, lam] += Fc[:, i]
-            Nc[:, lam] += Nc[:, i]
+    Fc, Nc = model.subtree_sums(F0), model.subtree_sums(N0)
     z, o = F[..., :3, 2], F[..., :3, 3]
     rot = np.einsum("tni,tni->tn", z, Nc - np.cross(o, Fc))
     lin = np.einsum("tni,tni->tn", z, Fc)
